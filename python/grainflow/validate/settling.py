@@ -9,18 +9,23 @@ benchmark exercises the same path as a user's case. Set-up per run (documented c
 * height 65 d (rounded up to whole cells): release at the cell-centre level nearest 5 d below the lid, measuring
   window the last 40 % of a 55 d fall, ending 5 d above the floor (the issue's definition; the spec's "at least
   3 cm" bottom margin is dropped for the quick matrix);
-* positions: ``corner`` x = y = 0 (vertex line of four cells), ``centre`` x = y = l/2 (centre of the cell next to
-  the axis), spec §4;
+* positions: ``corner`` x = y = 0 (vertex line of four cells, the dissertation's "origin"), ``centre`` x = y = l/2
+  (centre of the cell next to the axis), spec §4; ``between25/50/75`` lie 25/50/75 % of the way from the corner
+  to the centre on the cell diagonal (the issue's "three between");
 * water, glass (spec Tables 5.2, 5.3), Δt_DEM = 1e-5 s with ``allow_large_dt`` (no contacts), 50 DEM steps per
-  coupling interval, Model A with modified pressure, buoyancy on, walls no-slip, lid open (atmosphere, p = 0).
+  coupling interval, Model A with modified pressure, buoyancy on, walls no-slip, lid open (atmosphere, p = 0);
+  interpolation trilinear (the engine default, written into the case);
+* options per run: ``buoyancy = False`` (the dissertation's drag-only runs, through the case keys ``buoyancy`` and
+  ``legacy_no_buoyancy``; the engine warns), ``smoothing`` (l_smooth / d_p; 0 = off), ``width_d`` (box width / d).
 
 ``v_ref`` is the drag law's isolated-sphere terminal velocity (α_f = 1, fluid at rest) from
-:mod:`grainflow.settling_ode`.
+:mod:`grainflow.settling_ode`, with buoyancy as the run has it (spec §9.2 H1, or H2 for ``buoyancy = False``).
 """
 
 from __future__ import annotations
 
 import csv
+import json
 import math
 import time
 from dataclasses import dataclass
@@ -30,13 +35,22 @@ import numpy as np
 
 from grainflow.settling_ode import settle, terminal_velocity
 
-__all__ = ["SettlingRun", "quick_matrix", "gate_matrix", "run_one", "run_matrix", "plot_vs_d", "COLUMNS"]
+__all__ = ["SettlingRun", "quick_matrix", "gate_matrix", "full_matrix", "run_one", "run_matrix", "plot_vs_d",
+           "COLUMNS", "POSITIONS", "SETTLING_DRAG_LAWS", "ALL_DIAMETERS"]
 
 RHO_P, RHO_F, NU_F, G = 2500.0, 1000.0, 1e-6, 9.81
 DT_DEM, N_COUPLE = 1e-5, 50
 COLUMNS = ("d_mm", "drag", "model", "voidfraction", "two_way", "buoyancy", "vcell_over_vp", "position", "smoothing",
            "correction", "alpha_p", "u_self", "v_sim", "v_ref", "rel_err", "terminal", "gated", "n_cells",
-           "wall_s")
+           "wall_s", "f_z", "width_d")
+#: Initial offsets in the cell: fraction of the way from the corner (x = y = 0) to the centre (x = y = l/2).
+POSITIONS = {"corner": 0.0, "between25": 0.25, "between50": 0.5, "between75": 0.75, "centre": 1.0}
+#: Drag laws of the settling matrix: every registered law with a finite isolated-sphere drag (Ergun is a packed-bed
+#: law, zero at α_f = 1, and has no terminal velocity for a single sphere).
+SETTLING_DRAG_LAWS = ("schiller_naumann", "di_felice", "gidaspow", "gidaspow_cfdem", "koch_hill_cfdem",
+                      "koch_hill_printed", "wen_yu", "beetstra")
+#: The issue's diameters [m].
+ALL_DIAMETERS = (0.1e-3, 0.5e-3, 1e-3, 2e-3, 3e-3, 4e-3, 5e-3, 6e-3)
 
 
 @dataclass(frozen=True)
@@ -49,11 +63,16 @@ class SettlingRun:
     void_fraction: str = "trilinear"
     correction: bool = False
     two_way: bool = True  # False: one-way coupling (the fluid at rest feels no particle force)
+    buoyancy: bool = True  # False: the dissertation's drag-only runs (legacy reproduction, spec case-settling §1)
+    smoothing: float = 0.0  # smoothing length l_smooth / d_p [-] (spec physics §8; 0 = off)
+    width_d: float = 12.0  # box width / d_p [-]
 
     @property
     def name(self) -> str:
         return f"d{self.d * 1e3:g}mm_r{self.ratio:g}_{self.position}_{self.drag}_{self.model}_{self.void_fraction}" + (
-            "_corr" if self.correction else "") + ("" if self.two_way else "_1way")
+            "_corr" if self.correction else "") + ("" if self.two_way else "_1way") + (
+            "" if self.buoyancy else "_nobuoy") + (f"_smooth{self.smoothing:g}" if self.smoothing else "") + (
+            "" if self.width_d == 12.0 else f"_w{self.width_d:g}")
 
 
 def gate_matrix(diameters=(0.5e-3, 1e-3, 3e-3, 6e-3), ratios=(3.0, 15.0, 30.0), positions=("centre", "corner"),
@@ -76,17 +95,29 @@ def quick_matrix(**kw) -> list[SettlingRun]:
     return [SettlingRun(d, r, p, **kw) for d in (0.5e-3, 3e-3) for r in (3.0, 30.0) for p in ("centre", "corner")]
 
 
+def full_matrix(diameters=ALL_DIAMETERS, ratios=(3.0, 15.0, 30.0), positions=tuple(POSITIONS),
+                smoothing=(0.0, 3.0), corrections=(False, True), models=("A", "B"), drags=SETTLING_DRAG_LAWS,
+                void_fraction="diffusion") -> list[SettlingRun]:
+    """The issue's full matrix (slow tier): d × V_cell/V_p × 5 positions × smoothing off/on (l = 3 d) × correction
+    off/on × Models A/B × each drag law; two-way, buoyancy on, the gated void fraction (diffusion, b = 2 d).
+    0.1 mm gets a 150 d wide box (the issue: its far field is resolved). Default: 8 × 3 × 5 × 2 × 2 × 2 × 8 =
+    7680 runs (days on one core); pass subsets."""
+    return [SettlingRun(d, r, p, drag, m, void_fraction, corr, True, True, sm, 150.0 if d < 0.3e-3 else 12.0)
+            for drag in drags for d in diameters for r in ratios for m in models for corr in corrections
+            for sm in smoothing for p in positions]
+
+
 def _geometry(run: SettlingRun) -> dict:
     d = run.d
     l = (run.ratio * math.pi / 6.0) ** (1.0 / 3.0) * d
-    n = 2 * math.ceil(6.0 * d / l)
+    n = 2 * math.ceil(0.5 * run.width_d * d / l)
     nz = math.ceil(65.0 * d / l)
     h = nz * l
     k = round((h - 5.0 * d) / l - 0.5)  # cell-centre level nearest 5 d below the lid
     z0 = (k + 0.5) * l
-    xy = 0.0 if run.position == "corner" else 0.5 * l
-    if run.position not in ("corner", "centre"):
-        raise ValueError(f"position = {run.position!r}: allowed corner, centre")
+    if run.position not in POSITIONS:
+        raise ValueError(f"position = {run.position!r}: allowed {', '.join(POSITIONS)}")
+    xy = 0.5 * l * POSITIONS[run.position]
     return {"l": l, "n": n, "nz": nz, "h": h, "z0": z0, "xy": xy, "half": 0.5 * n * l}
 
 
@@ -95,6 +126,10 @@ def _write_case(run: SettlingRun, folder: Path, t_end: float) -> Path:
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "sphere.csv").write_text(f"x,y,z,radius\n{g['xy']!r},{g['xy']!r},{g['z0']!r},{run.d / 2!r}\n")
     bw = f"void_fraction_bandwidth = {2.0 * run.d!r}\n" if run.void_fraction == "diffusion" else ""
+    if not run.buoyancy:  # the named legacy option (spec case-settling §1, requirement 2); forces: drag only
+        bw += "buoyancy = false\nlegacy_no_buoyancy = true\n"
+    if run.smoothing:
+        bw += f"smoothing_length = {run.smoothing * run.d!r}\n"
     text = f"""# grainflow validate settling: {run.name} (written by grainflow.validate.settling)
 [simulation]
 name = "{run.name}"
@@ -142,6 +177,7 @@ z_hi = {{ kind = "atmosphere", pressure = 0.0 }}
 [coupling]
 drag = "{run.drag}"
 void_fraction = "{run.void_fraction}"
+interpolation = "trilinear"
 {bw}self_disturbance_correction = {str(run.correction).lower()}
 two_way = {str(run.two_way).lower()}
 
@@ -160,10 +196,10 @@ def run_one(run: SettlingRun, folder: Path) -> tuple[dict, np.ndarray]:
     from grainflow.simulation import Simulation
 
     g = _geometry(run)
-    v_ref = terminal_velocity(run.drag, run.d, rho_p=RHO_P, rho_f=RHO_F, nu_f=NU_F, g=G, buoyancy=True)
+    v_ref = terminal_velocity(run.drag, run.d, rho_p=RHO_P, rho_f=RHO_F, nu_f=NU_F, g=G, buoyancy=run.buoyancy)
     z_end = 5.0 * run.d
     fall = g["z0"] - z_end
-    t_end = 1.3 * fall / v_ref + settle(run.drag, run.d, fraction=0.995).t_frac
+    t_end = 1.3 * fall / v_ref + settle(run.drag, run.d, fraction=0.995, buoyancy=run.buoyancy).t_frac
     case = load_case(_write_case(run, folder, t_end))
     sim = Simulation(case, out=folder / "out")
     sim.engine.setup()
@@ -188,26 +224,33 @@ def run_one(run: SettlingRun, folder: Path) -> tuple[dict, np.ndarray]:
     v_sim = float(v.mean())
     row = {"d_mm": run.d * 1e3, "drag": run.drag, "model": run.model, "voidfraction": run.void_fraction,
            "two_way": run.two_way,
-           "buoyancy": True, "vcell_over_vp": run.ratio, "position": run.position, "smoothing": 0.0,
+           "buoyancy": run.buoyancy, "vcell_over_vp": run.ratio, "position": run.position,
+           "smoothing": run.smoothing,
            "correction": run.correction, "alpha_p": float(r[w, 4].mean()) if reached else nan,
            "u_self": float(r[w, 5].mean()) if reached else nan,
            "v_sim": v_sim, "v_ref": v_ref, "rel_err": v_sim / v_ref - 1.0,
-           "terminal": reached and abs(second.mean() - first.mean()) < 0.005 * v_sim,
-           "gated": run.void_fraction == "diffusion" and run.correction,  # bandwidth b = 2 d (_write_case)
-           "n_cells": g["n"] * g["n"] * g["nz"], "wall_s": wall}
+           "terminal": bool(reached and abs(second.mean() - first.mean()) < 0.005 * v_sim),
+           # bandwidth b = 2 d (_write_case); the gate is the physical configuration without smoothing
+           "gated": run.void_fraction == "diffusion" and run.correction and run.buoyancy and not run.smoothing,
+           "n_cells": g["n"] * g["n"] * g["nz"], "wall_s": wall,
+           "f_z": float(r[w, 3].mean()) if reached else nan, "width_d": run.width_d}
     return row, r
 
 
 def _plot(traces: dict, out: Path) -> Path:
+    """v(z) per diameter (up to four panels) with the single-particle ODE of each drag law and buoyancy state."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
-    for ax, d in zip(axes, sorted({run.d for run in traces})):
-        ode = settle("schiller_naumann", d, fraction=0.995)
-        ax.plot(np.array(ode.z) / d, ode.v, "k-", lw=2, label="ODE (SN, α_f = 1, no added mass)")
+    ds = sorted({run.d for run in traces})[:4]
+    fig, axes = plt.subplots(1, max(2, len(ds)), figsize=(5.5 * max(2, len(ds)), 4.2), squeeze=False)
+    for ax, d in zip(axes[0], ds):
+        for drag, buoy in sorted({(run.drag, run.buoyancy) for run in traces if run.d == d}):
+            ode = settle(drag, d, fraction=0.995, buoyancy=buoy)
+            ax.plot(np.array(ode.z) / d, ode.v, "k-", lw=2,
+                    label=f"ODE ({drag}, α_f = 1{'' if buoy else ', no buoyancy'})")
         for run, r in traces.items():
             if run.d != d:
                 continue
@@ -216,7 +259,8 @@ def _plot(traces: dict, out: Path) -> Path:
         ax.set_xlabel("fall distance / d_p")
         ax.set_ylabel("settling velocity [m/s]")
         ax.set_title(f"d_p = {d * 1e3:g} mm")
-        ax.legend(fontsize=7)
+        if sum(run.d == d for run in traces) <= 12:
+            ax.legend(fontsize=7)
     fig.tight_layout()
     path = out / "settling_v_z.png"
     fig.savefig(path, dpi=120)
@@ -244,7 +288,8 @@ def plot_vs_d(rows: list[dict], out: Path) -> Path:
     groups: dict = {}
     for r in rows:
         key = (f"{r['model']}, {r['voidfraction']}, {'corr' if str(r['correction']) == 'True' else 'no corr'}, "
-               f"{'2-way' if str(r.get('two_way', True)) == 'True' else '1-way'}")
+               f"{'2-way' if str(r.get('two_way', True)) == 'True' else '1-way'}"
+               f"{'' if str(r.get('buoyancy', True)) == 'True' else ', NO buoyancy, ' + str(r['drag'])}")
         groups.setdefault(key, []).append((float(r["d_mm"]), float(r["v_sim"])))
     for (key, pts), mk in zip(sorted(groups.items()), "os^vDx+*<>"):
         ax.plot([p[0] for p in pts], [p[1] for p in pts], mk, ms=4, fillstyle="none", label=key)
@@ -261,24 +306,44 @@ def plot_vs_d(rows: list[dict], out: Path) -> Path:
     return path
 
 
-def run_matrix(runs: list[SettlingRun], out: Path, log=print) -> dict:
-    """Run every case of ``runs`` under ``out``; writes ``out/settling.csv`` and ``out/settling_v_z.png``."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    rows, traces = [], {}
-    for run in runs:
-        row, r = run_one(run, out / "runs" / run.name)
-        rows.append(row)
-        traces[run] = r
-        np.savetxt(out / "runs" / run.name / "trace.csv", r, delimiter=",",
-                   header="t_s,z_m,vz_m_s,Fz_N,alpha_p,uz_m_s", comments="")
-        log(f"{run.name}: v_sim = {row['v_sim']:.5f} m/s, v_ref = {row['v_ref']:.5f} m/s, "
-            f"error {100 * row['rel_err']:+.2f} %, alpha_p = {row['alpha_p']:.4f}, u_self = {row['u_self']:+.2e} m/s"
-            f"{'' if row['terminal'] else ' (NOT TERMINAL)'} [{row['wall_s']:.1f} s]")
-    with open(out / "settling.csv", "w", newline="") as f:
+def _write_csv(rows: list[dict], path: Path) -> None:
+    with open(path, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=COLUMNS)
         w.writeheader()
         for row in rows:
             w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()})
-    return {"csv": out / "settling.csv", "plot": _plot(traces, out), "plot_vs_d": plot_vs_d(rows, out),
-            "rows": rows}
+
+
+def run_matrix(runs: list[SettlingRun], out: Path, log=print, resume: bool = False) -> dict:
+    """Run every case of ``runs`` under ``out``; writes ``out/settling.csv`` (rewritten after every run, so an
+    interrupted matrix keeps its finished rows), ``out/settling_v_z.png``, ``out/settling_vs_d.png`` and, when
+    legacy rows (no buoyancy, divided) are present, ``out/settling_legacy.md``. Each run also leaves
+    ``runs/<name>/trace.csv`` and ``row.json``; with ``resume`` a run that has both is read back, not rerun."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows, traces = [], {}
+    for run in runs:
+        folder = out / "runs" / run.name
+        if resume and (folder / "row.json").exists() and (folder / "trace.csv").exists():
+            row = json.loads((folder / "row.json").read_text())
+            r = np.loadtxt(folder / "trace.csv", delimiter=",", skiprows=1, ndmin=2)
+            log(f"{run.name}: read back (resume)")
+        else:
+            row, r = run_one(run, folder)
+            np.savetxt(folder / "trace.csv", r, delimiter=",", header="t_s,z_m,vz_m_s,Fz_N,alpha_p,uz_m_s",
+                       comments="")
+            (folder / "row.json").write_text(json.dumps(row, indent=1))
+            log(f"{run.name}: v_sim = {row['v_sim']:.5f} m/s, v_ref = {row['v_ref']:.5f} m/s, "
+                f"error {100 * row['rel_err']:+.2f} %, alpha_p = {row['alpha_p']:.4f}, "
+                f"u_self = {row['u_self']:+.2e} m/s{'' if row['terminal'] else ' (NOT TERMINAL)'} "
+                f"[{row['wall_s']:.1f} s]")
+        rows.append(row)
+        traces[run] = r
+        _write_csv(rows, out / "settling.csv")
+    res = {"csv": out / "settling.csv", "plot": _plot(traces, out), "plot_vs_d": plot_vs_d(rows, out),
+           "rows": rows}
+    if any(not r["buoyancy"] and r["voidfraction"] == "divided" for r in rows):
+        from grainflow.validate.settling_legacy import write_legacy_report
+
+        res["legacy_report"] = write_legacy_report(rows, out)
+    return res
