@@ -85,19 +85,49 @@ def _cmd_report(args) -> int:
 def _cmd_validate(args) -> int:
     if args.study != "settling":
         raise ValueError(f"validate {args.study!r}: allowed studies: settling")
-    if args.quick == args.gate:
-        raise ValueError("validate settling: give --quick (the issue's quick matrix: {0.5, 3} mm x V_cell/V_p "
-                         "{3, 30} x {centre, corner} x Schiller-Naumann, minutes) or --gate (the gated "
+    if sum((args.quick, args.gate, args.legacy, args.full)) != 1:
+        raise ValueError("validate settling: give one of --quick (the issue's quick matrix: {0.5, 3} mm x "
+                         "V_cell/V_p {3, 30} x {centre, corner} x Schiller-Naumann, minutes), --gate (the gated "
                          "configuration: diffusion void fraction b = 2 d, correction off/on, Models A and B, "
-                         "0.5-6 mm x V_cell/V_p 3-30, one- and two-way: 144 runs, a slow-tier job); the full matrix of every "
-                         "drag law and position is not available in this version")
-    from grainflow.validate.settling import gate_matrix, quick_matrix, run_matrix
+                         "0.5-6 mm x V_cell/V_p 3-30, one- and two-way: 144 runs, a slow-tier job), --legacy (the "
+                         "dissertation's Tables 5.4/5.5 without buoyancy, divided void fraction) or --full (every "
+                         "drag law x 5 positions x smoothing x correction x Models A/B: thousands of runs; narrow "
+                         "it with --diameters/--drags/--models, --list shows it)")
+    from grainflow.validate.settling import (SETTLING_DRAG_LAWS, ALL_DIAMETERS, full_matrix, gate_matrix,
+                                             quick_matrix, run_matrix)
 
-    runs = (quick_matrix(void_fraction=args.void_fraction, correction=args.correction) if args.quick
-            else gate_matrix())
-    res = run_matrix(runs, Path(args.out))
+    def _csv(text, allowed, what):
+        items = [x.strip() for x in text.split(",") if x.strip()]
+        bad = [x for x in items if x not in allowed]
+        if bad or not items:
+            raise ValueError(f"validate settling --{what} {text!r}: allowed {', '.join(map(str, allowed))}")
+        return tuple(items)
+
+    models = _csv(args.models, ("A", "B"), "models") if args.models else None
+    if args.quick:
+        runs = quick_matrix(void_fraction=args.void_fraction, correction=args.correction)
+    elif args.gate:
+        runs = gate_matrix()
+    elif args.legacy:
+        from grainflow.validate.settling_legacy import legacy_matrix
+
+        runs = legacy_matrix(models=models or ("B",), table55_d_mm="all" if args.all_diameters else (0.5, 1.0, 3.0))
+    else:
+        mm = [f"{d * 1e3:g}" for d in ALL_DIAMETERS]
+        ds = (tuple(float(x) * 1e-3 for x in _csv(args.diameters, mm, "diameters")) if args.diameters
+              else ALL_DIAMETERS)
+        drags = _csv(args.drags, SETTLING_DRAG_LAWS, "drags") if args.drags else SETTLING_DRAG_LAWS
+        runs = full_matrix(diameters=ds, drags=drags, models=models or ("A", "B"))
+    if args.list:
+        for run in runs:
+            print(run.name)
+        print(f"grainflow: {len(runs)} settling runs")
+        return 0
+    res = run_matrix(runs, Path(args.out), resume=args.resume)
     print(f"grainflow: settling validation written to {res['csv']}")
     print(f"  plot: {res['plot']}")
+    if "legacy_report" in res:
+        print(f"  legacy tables: {res['legacy_report']}")
     return 0
 
 
@@ -135,6 +165,18 @@ def build_parser() -> argparse.ArgumentParser:
                    choices=("centre", "divided", "trilinear", "diffusion"),
                    help="void-fraction model (diffusion: bandwidth 2 d_p)")
     v.add_argument("--correction", action="store_true", help="self-disturbance correction on")
+    v.add_argument("--legacy", action="store_true",
+                   help="the dissertation's Tables 5.4/5.5 (no buoyancy, divided void fraction, CFDEMcoupling drag "
+                        "forms; Table 5.5 at 0.5, 1, 3 mm): settling_legacy.md sets each value beside the printed one")
+    v.add_argument("--all-diameters", action="store_true", help="with --legacy: Table 5.5 at all eight diameters")
+    v.add_argument("--full", action="store_true",
+                   help="the issue's full matrix (slow tier; every drag law x 5 positions x smoothing off/on x "
+                        "correction off/on x Models A/B x V_cell/V_p 3/15/30 x 8 diameters)")
+    v.add_argument("--diameters", help="with --full: comma-separated diameters in mm (default all eight)")
+    v.add_argument("--drags", help="with --full: comma-separated drag laws (default all of the settling matrix)")
+    v.add_argument("--models", help="with --legacy (default B) or --full (default A,B): comma-separated model types")
+    v.add_argument("--list", action="store_true", help="print the runs of the chosen matrix and their number; run none")
+    v.add_argument("--resume", action="store_true", help="read back runs already finished under --out")
     v.set_defaults(func=_cmd_validate)
     return p
 
