@@ -36,7 +36,9 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[2]
 DATA = ROOT / "tests" / "data" / "liggghts_collapse"
-sys.path.insert(0, str(ROOT / "python"))
+# GF_PYTHON: another copy of python/ (for instance a snapshot taken before hours of runs, so that a rebuild of the
+# engine in the working tree cannot reach running processes); default the working tree's.
+sys.path.insert(0, os.environ.get("GF_PYTHON", str(ROOT / "python")))
 
 from grainflow.analysis import collapse as C  # noqa: E402
 from grainflow.analysis.collapse_setup import fixed_layer_positions  # noqa: E402
@@ -60,11 +62,15 @@ Z_EDGE = 1.5 * D_P          # lower edge of the gate [m] (on top of the fixed la
 V_GATE = 0.8                # constant lift speed [m/s] (the plateau of the fast gate law, spec §5.2)
 T_START = 1e-30             # start of the lift in grainflow [s] (see case_toml; t - T_START == t for t >= DT)
 V_TRIGGER = 0.802           # speed of LIGGGHTS' rebuild-trigger mesh [m/s] (see write_gate_stl, README G2)
-BOX_TOP = 0.6               # top of the LIGGGHTS box [m]: holds the lifted gate and trigger mesh to the end
+# Top of the LIGGGHTS box [m]: it must hold the lifted gate and trigger mesh to the end (the trigger's top is at
+# TOP + 0.01 + V_TRIGGER t: t_end <= 2.8 s). 2.4 = 4 x the 0.6 m of the 0.5 s study: the neighbour and sort bins
+# in z keep their size and order, and 3000 steps of packing 1 gave bitwise the same particles with both boxes.
+BOX_TOP = 2.4
 DT = 1e-6                   # DEM step [s] (spec §3; 0.56 of 0.2 Rayleigh time)
 SKIN = 0.5 * R_P            # neighbour skin [m] (both codes)
 T_SETTLE = 0.3              # settling time of the packings [s]
-T_END = 0.5                 # collapse duration after the gate starts [s]
+T_END = 0.5                 # collapse duration after the gate starts [s] (default; --t-end sets it, see set_t_end)
+REST_FRACTION = 1e-3        # "at rest": total KE of the mobile particles below this fraction of its peak [-]
 SEEDS = (1, 2, 3, 4, 5)
 N_COLUMN = int(round(0.6 * X0 * WIDTH * H0 / (math.pi / 6 * D_P**3)))  # phi = 0.6 of X0 W H0
 EARLY_END = 0.050           # fine output until this time [s]
@@ -74,12 +80,22 @@ KE_EVERY = 100              # steps between kinetic-energy samples (both codes) 
 RUNOUT_WINDOW = 0.05        # the run-out is also given as the median tip over the last 50 ms [s]
 
 
+def set_t_end(t_end: float) -> None:
+    """Collapse duration of this process's runs and reduction [s] (the output grid follows it)."""
+    global T_END
+    if not (0.0 < t_end <= (BOX_TOP - TOP - 0.015) / V_TRIGGER):
+        raise ValueError(f"t_end = {t_end} s outside (0, {(BOX_TOP - TOP - 0.015) / V_TRIGGER:.2f}] s "
+                         "(the LIGGGHTS box holds the lifted meshes that long)")
+    T_END = float(t_end)
+
+
 def output_steps() -> list[int]:
     """DEM steps at which both codes write particles (fine early, coarse later)."""
     early = int(round(EARLY_END / DT))
+    n_end = int(round(T_END / DT))
     s = list(range(0, early, int(round(EARLY_EVERY / DT))))
-    s += list(range(early, int(round(T_END / DT)) + 1, int(round(LATE_EVERY / DT))))
-    return s
+    s += list(range(early, n_end + 1, int(round(LATE_EVERY / DT))))
+    return [k for k in s if k <= n_end]
 
 
 def case_toml(*, kind: str, seed: int, layer_csv: str, column_csv: str | None = None, mu_pw: float = MU_PW,
@@ -316,8 +332,10 @@ def _facet(p, q, r) -> str:
                                                             for v in (p, q, r)) + " endloop\nendfacet\n")
 
 
-def write_data_file(path: Path, layer: np.ndarray, column: np.ndarray) -> None:
-    """LIGGGHTS data file: ids 1..n in grainflow's insertion order (layer first); type 1 glass, 2 layer."""
+def write_data_file(path: Path, layer: np.ndarray, column: np.ndarray, v: np.ndarray | None = None,
+                    omega: np.ndarray | None = None) -> None:
+    """LIGGGHTS data file: ids 1..n in grainflow's insertion order (layer first); type 1 glass, 2 layer;
+    ``v`` [m/s] and ``omega`` [1/s] of the column particles (default at rest)."""
     rows = [(2, p) for p in layer] + [(1, p) for p in column]
     with open(path, "w") as f:
         f.write("LIGGGHTS data file, tests/reference/liggghts_collapse/generate.py\n\n")
@@ -325,13 +343,23 @@ def write_data_file(path: Path, layer: np.ndarray, column: np.ndarray) -> None:
         f.write(f"0.0 {LENGTH!r} xlo xhi\n0.0 {WIDTH!r} ylo yhi\n0.0 {BOX_TOP!r} zlo zhi\n\nAtoms\n\n")
         for i, (t, p) in enumerate(rows, 1):
             f.write(f"{i} {t} {D_P!r} {RHO!r} {float(p[0])!r} {float(p[1])!r} {float(p[2])!r}\n")
+        if v is not None:
+            f.write("\nVelocities\n\n")
+            z = np.zeros(3)
+            for i in range(len(rows)):
+                k = i - len(layer)
+                a, b = (v[k], omega[k]) if k >= 0 else (z, z)
+                f.write(f"{i + 1} " + " ".join(repr(float(c)) for c in (*a, *b)) + "\n")
 
 
-def run_liggghts(seed: int, work: Path) -> None:
-    wd = work / f"liggghts_{seed}"
+def run_liggghts(seed: int, work: Path, *, tag: str = "", column_csv: Path | None = None,
+                 v0: np.ndarray | None = None, omega0: np.ndarray | None = None) -> None:
+    """Collapse one committed packing in LIGGGHTS (work folder <work>/liggghts_<seed><tag>); ``column_csv``,
+    ``v0``, ``omega0``: other mobile particles and their initial velocities (the rolling check)."""
+    wd = work / f"liggghts_{seed}{tag}"
     wd.mkdir(parents=True, exist_ok=True)
     lay_path, col_path = packing_paths(seed)
-    write_data_file(wd / "packing.data", read_xyz_csv(lay_path), read_xyz_csv(col_path))
+    write_data_file(wd / "packing.data", read_xyz_csv(lay_path), read_xyz_csv(column_csv or col_path), v0, omega0)
     write_gate_stl(wd / "gate.stl")
     write_trigger_stl(wd / "trigger.stl")
     (wd / "in.collapse").write_text((HERE / "in.collapse.template").read_text())
@@ -343,6 +371,7 @@ def run_liggghts(seed: int, work: Path) -> None:
            "e": repr(E_REST), "mupp": repr(MU_PP), "mupw": repr(MU_PW), "mur": repr(MU_R), "L": repr(LENGTH),
            "top": repr(TOP), "vgate": repr(V_GATE), "vtrigger": repr(V_TRIGGER), "dt": repr(DT), "skin": repr(SKIN), "early": str(early),
            "fine": str(fine), "coarse": str(coarse), "keevery": str(KE_EVERY)}
+    assert TOP + 0.015 + V_TRIGGER * steps[-1] * DT < BOX_TOP, "the lifted meshes would leave the LIGGGHTS box"
     cmd = ["nice", "-n", "10", "liggghts", "-in", "in.collapse", "-log", "log.liggghts"]
     for k, v in var.items():
         cmd += ["-var", k, v]
@@ -354,10 +383,10 @@ def run_liggghts(seed: int, work: Path) -> None:
     print(f"liggghts {seed}: {time.perf_counter() - t0:.0f} s", flush=True)
 
 
-def read_liggghts(wd: Path) -> dict:
+def read_liggghts(wd: Path, dump: str = "dump.collapse", log: str = "log.liggghts") -> dict:
     """Frames of dump.collapse as arrays sorted by id, and the thermo KE series of log.liggghts."""
     frames = {}
-    with open(wd / "dump.collapse") as f:
+    with open(wd / dump) as f:
         lines = f.read().split("ITEM: TIMESTEP\n")[1:]
     for blk in lines:
         ls = blk.splitlines()
@@ -367,16 +396,17 @@ def read_liggghts(wd: Path) -> dict:
         a = a[np.argsort(a[:, 0])]
         frames[step] = {"id": a[:, 0].astype(np.int64), "type": a[:, 1].astype(int) - 1, "x": a[:, 2:5],
                         "v": a[:, 5:8], "omega": a[:, 8:11]}
-    if 0 not in frames:  # the dump starts one interval in; step 0 is the data file, at rest
+    if 0 not in frames and dump == "dump.collapse":  # the dump starts one interval in; step 0: the data file, at rest
         ref = frames[min(frames)]
-        data = [ln.split() for ln in (wd / "packing.data").read_text().split("Atoms\n\n")[1].splitlines() if ln]
+        atoms = (wd / "packing.data").read_text().split("Atoms\n\n")[1].split("\nVelocities")[0]
+        data = [ln.split() for ln in atoms.splitlines() if ln]
         a = np.array(data, dtype=float)
         a = a[np.argsort(a[:, 0])]
         assert np.array_equal(a[:, 0].astype(np.int64), ref["id"])
         z = np.zeros((len(a), 3))
         frames[0] = {"id": ref["id"], "type": a[:, 1].astype(int) - 1, "x": a[:, 4:7], "v": z, "omega": z}
     ke = []
-    for ln in (wd / "log.liggghts").read_text().splitlines():
+    for ln in (wd / log).read_text().splitlines():
         s = ln.split()
         if len(s) == 5 and s[0].isdigit():
             try:
@@ -389,11 +419,14 @@ def read_liggghts(wd: Path) -> dict:
 # --- grainflow ----------------------------------------------------------------------------------------------
 
 def run_grainflow(seed: int, work: Path, *, t_end: float | None = None, steps_out: list[int] | None = None,
-                  tag: str = "", perturb: float = 0.0, **model) -> dict:
+                  tag: str = "", perturb: float = 0.0, checkpoint: bool = False, column_csv: Path | None = None,
+                  v0: np.ndarray | None = None, omega0: np.ndarray | None = None, **model) -> dict:
     """Collapse one committed packing in grainflow; frames (sorted by id) at the output steps and KE series.
 
     ``perturb`` [m] displaces every mobile particle by a seeded normal deviate of that size before the set-up
-    (the twin run that measures grainflow's own sensitivity); ``model`` overrides case_toml's mu_pw / e_rest.
+    (the twin run that measures grainflow's own sensitivity); ``model`` overrides case_toml's mu_pw / e_rest;
+    ``checkpoint`` writes the final state (with contact histories) to <work>/grainflow_<seed><tag>/end;
+    ``column_csv``, ``v0``, ``omega0``: other mobile particles and their initial velocities (rolling check).
     """
     import grainflow
     from grainflow.case import load_case
@@ -402,8 +435,13 @@ def run_grainflow(seed: int, work: Path, *, t_end: float | None = None, steps_ou
     wd.mkdir(parents=True, exist_ok=True)
     lay_path, col_path = packing_paths(seed)
     (wd / "case.toml").write_text(case_toml(kind="collapse", seed=seed, layer_csv=str(lay_path),
-                                            column_csv=str(col_path), **model))
+                                            column_csv=str(column_csv or col_path), **model))
     sim = grainflow.Simulation(load_case(wd / "case.toml"), out=wd / "out")
+    if v0 is not None:
+        mob = np.nonzero(np.asarray(sim.particles.type) == 0)[0]
+        mob = mob[np.argsort(np.asarray(sim.particles.id)[mob])]  # id order = the column file's order
+        sim.particles.v[mob] = v0
+        sim.particles.omega[mob] = omega0
     if perturb:
         x = np.asarray(sim.particles.x)
         mob = np.asarray(sim.particles.type) == 0
@@ -423,6 +461,8 @@ def run_grainflow(seed: int, work: Path, *, t_end: float | None = None, steps_ou
             p = sim.particles.sorted_by_id()
             frames[s] = {"id": p["id"], "type": p["type"], "x": p["x"], "v": p["v"], "omega": p["omega"]}
     print(f"grainflow {seed}: {time.perf_counter() - t0:.0f} s for {n_end} steps", flush=True)
+    if checkpoint:
+        sim.write_checkpoint(wd / "end")
     return {"frames": frames, "ke": np.array(ke)}
 
 
@@ -436,6 +476,128 @@ def load_run(path: Path) -> dict:
     z = np.load(path)
     frames = {int(s): {k: z[f"{k}_{s}"] for k in ("id", "type", "x", "v", "omega")} for s in z["steps"]}
     return {"frames": frames, "ke": z["ke"]}
+
+
+# --- rolling check: isolated spheres rolling on the frozen layer, the same start in both codes --------------
+
+ROLL_V0 = 0.5               # initial speed of the rolling spheres [m/s] (the fastest spheres of the late sheet)
+ROLL_X = (0.10, 0.13, 0.16, 0.19)          # their start x [m] (on the bare layer, ahead of any deposit)
+ROLL_Y = (1.5 * D_P, 4.5 * D_P, 7.5 * D_P)  # their start y [m] (three lanes across the slice)
+
+
+def rolling_start(layer: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Spheres placed 0.1 mm above the frozen layer (clear of every layer sphere and the floor), moving in +x
+    at ROLL_V0 and spinning at ROLL_V0 / r about +y (rolling without slip on a flat bed)."""
+    x = []
+    for x0 in ROLL_X:
+        for y0 in ROLL_Y:
+            dy = np.abs(layer[:, 1] - y0)
+            dy = np.minimum(dy, WIDTH - dy)
+            rho2 = (layer[:, 0] - x0) ** 2 + dy**2
+            near = rho2 < D_P**2
+            z = max(R_P, float(np.max(layer[near, 2] + np.sqrt(D_P**2 - rho2[near])))) if near.any() else R_P
+            x.append((x0, y0, z + 1e-4))
+    x = np.array(x)
+    v = np.tile([ROLL_V0, 0.0, 0.0], (len(x), 1))
+    w = np.tile([0.0, ROLL_V0 / R_P, 0.0], (len(x), 1))
+    return x, v, w
+
+
+def rolling_check(work: Path, seed: int = 1) -> dict:
+    """The late front's spheres in isolation: ROLL_X x ROLL_Y spheres start rolling on packing ``seed``'s frozen
+    layer (its gate lifting as in the collapse, far behind them) in both codes from the same numbers, to T_END.
+    Returns per output time the largest distance between the same sphere in the two codes, and per code the
+    mean speed and mean x of the spheres (the deceleration by rolling friction and the layer's bumps)."""
+    lay_path, _ = packing_paths(seed)
+    x, v, w = rolling_start(read_xyz_csv(lay_path))
+    col = work / "rolling_column.csv"
+    write_xyz_csv(col, x, "rolling check: spheres on the frozen layer (generate.py rolling_start)")
+    xr = read_xyz_csv(col)
+    run_liggghts(seed, work, tag="_rolling", column_csv=col, v0=v, omega0=w)
+    lg = read_liggghts(work / f"liggghts_{seed}_rolling")
+    gf = run_grainflow(seed, work, tag="_rolling", column_csv=col, v0=v, omega0=w)
+    mob0 = lg["frames"][0]["type"] == 0  # LIGGGHTS' frame 0 is rebuilt from the data file's positions: its velocities
+    lg["frames"][0]["v"] = lg["frames"][0]["v"].copy()
+    lg["frames"][0]["omega"] = lg["frames"][0]["omega"].copy()
+    lg["frames"][0]["v"][mob0], lg["frames"][0]["omega"][mob0] = v, w
+    out = {"n": len(x), "v0": ROLL_V0, "divergence": divergence(gf, lg)}
+    for code, run in (("grainflow", gf), ("liggghts", lg)):
+        steps = sorted(run["frames"])
+        sp, xm, zmax = [], [], []
+        for s in steps:
+            fr = run["frames"][s]
+            mob = np.asarray(fr["type"]) == 0
+            sp.append(float(np.mean(np.linalg.norm(fr["v"][mob], axis=1))))
+            xm.append(float(np.mean(fr["x"][mob, 0])))
+        out[code] = {"t": [s * DT for s in steps], "mean_speed": sp, "mean_x": xm,
+                     "x_end": run["frames"][steps[-1]]["x"][np.asarray(run["frames"][steps[-1]]["type"]) == 0,
+                                                            0].tolist()}
+    (work / "rolling.json").write_text(json.dumps(out))
+    return out
+
+
+# --- continuation of runs that have not come to rest ---------------------------------------------------------
+
+def extend_run(seed: int, work: Path, code: str) -> None:
+    """Continue <work>/<code>_<seed> from its final state to T_END: frames every LATE_EVERY, KE every KE_EVERY
+    steps, appended to <code>_<seed>.npz (the previous file is kept as <code>_<seed>_to<step>.npz).
+
+    grainflow continues from its checkpoint bit for bit (as the straight run would). LIGGGHTS reads its
+    restart.end (in.extend.template): granular pair styles do not restart exactly (the first force evaluation
+    uses full-step velocities) and the gate and trigger meshes, above the closed top since t = 0.15 s, are left
+    out, so its mesh-motion rebuilds stop; both are round-off-sized changes to runs that are independent
+    realisations of the collapse long before (docs/collapse-liggghts.md).
+    """
+    path = work / f"{code}_{seed}.npz"
+    old = load_run(path)
+    n_from, n_end = max(old["frames"]), int(round(T_END / DT))
+    if n_end <= n_from:
+        raise SystemExit(f"{path} already reaches step {n_from} >= {n_end}")
+    coarse = int(round(LATE_EVERY / DT))
+    steps_out = [s for s in range(n_from + coarse, n_end + 1, coarse)]
+    t0 = time.perf_counter()
+    if code == "grainflow":
+        import grainflow
+        from grainflow.case import load_case
+
+        wd = work / f"grainflow_{seed}"
+        sim = grainflow.Simulation(load_case(wd / "case.toml"), out=wd / "out")
+        sim.read_checkpoint(wd / "end")
+        assert sim.step == n_from, (sim.step, n_from)
+        p = sim.particles.sorted_by_id()
+        assert np.array_equal(p["x"], old["frames"][n_from]["x"]), "checkpoint is not the last frame of the run"
+        frames, ke = {}, []
+        for s in sorted(set(steps_out) | set(range(n_from + KE_EVERY, n_end + 1, KE_EVERY))):
+            sim.advance(steps=s - sim.step)
+            if s % KE_EVERY == 0:
+                ke.append((s, *sim.engine.kinetic_energy()))
+            if s in steps_out:
+                p = sim.particles.sorted_by_id()
+                frames[s] = {"id": p["id"], "type": p["type"], "x": p["x"], "v": p["v"], "omega": p["omega"]}
+        sim.write_checkpoint(wd / "end")
+        new = {"frames": frames, "ke": np.array(ke)}
+    else:
+        wd = work / f"liggghts_{seed}"
+        (wd / "in.extend").write_text((HERE / "in.extend.template").read_text())
+        dump, log = f"dump.extend_{n_from}", f"log.extend_{n_from}"
+        var = {"steps": str(n_end - n_from), "E": repr(E_Y), "nu": repr(NU), "e": repr(E_REST), "mupp": repr(MU_PP),
+               "mupw": repr(MU_PW), "mur": repr(MU_R), "L": repr(LENGTH), "top": repr(TOP), "dt": repr(DT),
+               "skin": repr(SKIN), "coarse": str(coarse), "keevery": str(KE_EVERY), "dumpfile": dump}
+        cmd = ["nice", "-n", "10", "liggghts", "-in", "in.extend", "-log", log]
+        for k, v in var.items():
+            cmd += ["-var", k, v]
+        with open(wd / f"stdout.extend_{n_from}.txt", "w") as out:
+            rc = subprocess.run(cmd, cwd=wd, stdout=out, stderr=subprocess.STDOUT).returncode
+        if rc != 0:
+            raise SystemExit(f"LIGGGHTS extension failed for seed {seed} (rc {rc}); see {wd}")
+        new = read_liggghts(wd, dump, log)
+        # The dump's first frame is the restart state itself: the same numbers as the run's last frame.
+        assert np.array_equal(new["frames"][n_from]["x"], old["frames"][n_from]["x"]), "restart != last frame"
+        del new["frames"][n_from]
+        new["ke"] = new["ke"][new["ke"][:, 0] > n_from]
+    path.rename(work / f"{code}_{seed}_to{n_from}.npz")
+    save_run(path, {"frames": {**old["frames"], **new["frames"]}, "ke": np.concatenate([old["ke"], new["ke"]])})
+    print(f"{code} {seed}: extended {n_from} -> {n_end} steps in {time.perf_counter() - t0:.0f} s", flush=True)
 
 
 # --- reduction (the same functions for both codes) ----------------------------------------------------------
@@ -501,19 +663,48 @@ def divergence(a: dict, b: dict) -> dict:
     return out
 
 
+def truncate_run(run: dict, t_end: float) -> dict:
+    """The frames of ``run`` up to ``t_end`` [s] and its KE samples up to then (a shorter run, as if stopped)."""
+    n = int(round(t_end / DT))
+    return {"frames": {k: v for k, v in run["frames"].items() if k <= n},
+            "ke": run["ke"][run["ke"][:, 0] <= n] if len(run["ke"]) else run["ke"]}
+
+
 def reduce_run(run: dict) -> dict:
-    """KE and tip on the 5 ms grid, the run-out (last accepted tip), slopes and final height of the last frame."""
+    """KE and tip on the 5 ms grid, the run-out (last accepted tip), slopes and final height of the last frame,
+    and how far the run is from rest at its last frame.
+
+    Rest: ``ke_end_over_peak`` is the total (translational + rotational) KE of the mobile particles at the last
+    frame over its peak; the run is ``at_rest`` below REST_FRACTION. ``tip_range_late`` is max - min of the
+    accepted tips over the last 100 ms [m] (the front itself has stopped when it is 0); ``n_moving`` counts the
+    mobile spheres faster than 1 cm/s at the end, ``ke_end_ahead_frac`` is the part of the final KE carried by
+    spheres more than one diameter ahead of the final tip (isolated spheres the tip rule ignores).
+    """
     t, et, er = ke_frames(run)
     tt, tips = tip_series(run)
     good = np.nonzero(np.isfinite(tips))[0]
-    fin = frame_summary(run["frames"][max(run["frames"])])
+    last = run["frames"][max(run["frames"])]
+    fin = frame_summary(last)
     grid = np.isclose(np.mod(t + 1e-9, LATE_EVERY), 0.0, atol=1e-6)
-    return {"ke_translational": et[grid].tolist(), "ke_rotational": er[grid].tolist(),
+    ek = et + er
+    runout = float(tips[good[-1]]) if good.size else float("nan")
+    mob = np.asarray(last["type"]) == 0
+    m = RHO * math.pi / 6 * D_P**3
+    e_p = 0.5 * m * np.einsum("ij,ij->i", last["v"][mob], last["v"][mob]) + 0.5 * (0.4 * m * R_P**2) * np.einsum(
+        "ij,ij->i", last["omega"][mob], last["omega"][mob])
+    ahead = last["x"][mob, 0] > runout + D_P
+    late = good[tt[good] >= tt[-1] - 0.1 - 1e-9]
+    return {"t_end": float(tt[-1]), "ke_translational": et[grid].tolist(), "ke_rotational": er[grid].tolist(),
             "tip": [None if not np.isfinite(v) else float(v) for v in tips[grid]],
-            "runout": float(tips[good[-1]]) if good.size else float("nan"),
-            # At 0.5 s single rolling particles still join and leave the front cluster and move the last tip by
+            "runout": runout,
+            # While single rolling particles still join and leave the front cluster they move the last tip by
             # up to 3 d from frame to frame; the median over the last RUNOUT_WINDOW is the steadier run-out.
             "runout_late": float(np.nanmedian(tips[tt >= tt[-1] - RUNOUT_WINDOW - 1e-9])),
+            "ke_peak": float(ek.max()), "t_ke_peak": float(t[int(np.argmax(ek))]),
+            "ke_end_over_peak": float(ek[-1] / ek.max()), "at_rest": bool(ek[-1] < REST_FRACTION * ek.max()),
+            "tip_range_late": float(np.ptp(tips[late])) if late.size else float("nan"),
+            "n_moving": int((np.linalg.norm(last["v"][mob], axis=1) > 0.01).sum()),
+            "ke_end_ahead_frac": float(e_p[ahead].sum() / max(e_p.sum(), 1e-300)),
             **{k: fin[k] for k in ("top", "foot", "slope", "height", "height_above_layer", "z_L", "x_toe")}}
 
 
@@ -533,11 +724,26 @@ def stats(values: list[float]) -> dict:
     return {"mean": float(v.mean()), "std": float(v.std(ddof=1)) if v.size > 1 else float("nan"), "n": int(v.size)}
 
 
-def reduce_all(work: Path, seeds) -> None:
+#: Earlier end of the same runs that reduce_all also reports (the end time of the first, 0.5 s, study) [s].
+SNAPSHOT_T = 0.5
+SNAPSHOT_KEYS = ("runout", "runout_late", "top", "foot", "slope", "height_above_layer", "x_toe")
+
+
+def engine_digest() -> str:
+    """sha256 of the grainflow engine module in use (which build made the grainflow runs)."""
+    import hashlib
+
+    import grainflow
+    so = sorted(Path(grainflow.__file__).parent.glob("_engine*.so"))
+    return hashlib.sha256(so[0].read_bytes()).hexdigest() if so else "unknown"
+
+
+def reduce_all(work: Path, seeds, data: Path = DATA) -> None:
     ref = {"setup": {"d_p": D_P, "rho": RHO, "E": E_Y, "nu": NU, "e": E_REST, "mu_pp": MU_PP, "mu_pw": MU_PW,
                      "mu_r": MU_R, "length": LENGTH, "width": WIDTH, "top": TOP, "x0": X0, "z_edge": Z_EDGE,
                      "v_gate": V_GATE, "dt": DT, "skin": SKIN, "t_settle": T_SETTLE, "t_end": T_END,
-                     "n_column": N_COLUMN, "liggghts": "3.8.0+repack1-9+b2 (Debian)"},
+                     "n_column": N_COLUMN, "liggghts": "3.8.0+repack1-9+b2 (Debian)",
+                     "rest_fraction": REST_FRACTION, "grainflow_engine_sha256": engine_digest()},
            "grid_t": [s * DT for s in output_steps() if s % int(round(LATE_EVERY / DT)) == 0],
            "divergence_t": [s * DT for s in output_steps()], "seeds": {}}
     for seed in seeds:
@@ -546,15 +752,22 @@ def reduce_all(work: Path, seeds) -> None:
         dv = divergence(gf, lg)
         ref["seeds"][str(seed)] = {"liggghts": reduce_run(lg), "grainflow": reduce_run(gf),
                                    "divergence_max": dv["max"], "divergence_rms": dv["rms"]}
+        if T_END > SNAPSHOT_T + 1e-9:
+            # The same runs stopped at 0.5 s, reduced as the 0.5 s study was (its numbers, when the first 0.5 s
+            # of these runs are those of that study).
+            for code, run in (("liggghts", lg), ("grainflow", gf)):
+                r = reduce_run(truncate_run(run, SNAPSHOT_T))
+                ref["seeds"][str(seed)][code][f"t{SNAPSHOT_T:g}"] = {k: r[k] for k in SNAPSHOT_KEYS}
         if seed == seeds[0]:
             s_early = int(round(EARLY_TEST_T / DT))
             fr = lg["frames"][s_early]
             mob = fr["type"] == 0
-            np.savez_compressed(DATA / "early_seed1.npz", step=s_early, id=fr["id"][mob], x=fr["x"][mob])
+            np.savez_compressed(data / "early_seed1.npz", step=s_early, id=fr["id"][mob], x=fr["x"][mob])
     for code in ("liggghts", "grainflow"):
         per = [ref["seeds"][str(s)][code] for s in seeds]
-        st = {k: stats([p[k] for p in per]) for k in ("runout", "runout_late", "top", "foot", "slope",
-                                                      "height_above_layer")}
+        st = {k: stats([p[k] for p in per]) for k in SNAPSHOT_KEYS + ("ke_end_over_peak", "tip_range_late")}
+        if f"t{SNAPSHOT_T:g}" in per[0]:
+            st[f"t{SNAPSHOT_T:g}"] = {k: stats([p[f"t{SNAPSHOT_T:g}"][k] for p in per]) for k in SNAPSHOT_KEYS}
         ke = np.array([p["ke_translational"] for p in per])
         st["ke_mean"] = ke.mean(axis=0).tolist()
         st["ke_std"] = ke.std(axis=0, ddof=1).tolist()
@@ -565,9 +778,9 @@ def reduce_all(work: Path, seeds) -> None:
     if sens.exists():
         ref["sensitivity"] = {"seed": seeds[0], **{k: {"max": v["max"], "rms": v["rms"]}
                                                    for k, v in json.loads(sens.read_text()).items()}}
-    DATA.mkdir(parents=True, exist_ok=True)
-    (DATA / "reference.json").write_text(json.dumps(_round(ref), separators=(",", ":")) + "\n")
-    print(f"wrote {DATA / 'reference.json'}")
+    data.mkdir(parents=True, exist_ok=True)
+    (data / "reference.json").write_text(json.dumps(_round(ref), separators=(",", ":")) + "\n")
+    print(f"wrote {data / 'reference.json'}")
 
 
 def sensitivity(work: Path, seed: int = 1) -> dict:
@@ -641,38 +854,66 @@ def check_forces(work: Path, seed: int = 1, steps: int = 460, every: int = 10) -
     return out
 
 
-def report() -> str:
+def _compare_line(key: str, g: dict, lg: dict, tol: float) -> str:
+    """One criterion: difference of the means, its standard error (Welch) and the verdict against ``tol``."""
+    dlt = g["mean"] - lg["mean"]
+    se = math.sqrt(g["std"] ** 2 / g["n"] + lg["std"] ** 2 / lg["n"])
+    # Welch-Satterthwaite degrees of freedom of the difference of the two means.
+    df = se**4 / ((g["std"] ** 2 / g["n"]) ** 2 / (g["n"] - 1) + (lg["std"] ** 2 / lg["n"]) ** 2 / (lg["n"] - 1))
+    unit = f" = {dlt / D_P:.2f} d" if tol == D_P else ""
+    return (f"{key}: grainflow {g['mean']:.5g} +- {g['std']:.2g}, LIGGGHTS {lg['mean']:.5g} +- {lg['std']:.2g} "
+            f"(n = {g['n']}, {lg['n']}), diff {dlt:.3g}{unit}, s.e. {se:.2g} (diff/s.e. {dlt / se:.2f}, Welch df "
+            f"{df:.1f}), tol {tol:g} -> {'PASS' if abs(dlt) <= tol else 'FAIL'}")
+
+
+def report(data: Path = DATA) -> str:
     """Markdown tables of reference.json (docs/collapse-liggghts.md)."""
-    ref = json.loads((DATA / "reference.json").read_text())
-    keys = (("runout", "x_tip at 0.5 s [cm]", 100.0), ("runout_late", "run-out (median 0.45-0.5 s) [cm]", 100.0),
-            ("top", "top angle [deg]", 1.0), ("foot", "foot angle [deg]", 1.0),
-            ("slope", "fast slope [deg]", 1.0), ("height_above_layer", "final height above layer [cm]", 100.0))
-    lines = ["| seed | code | " + " | ".join(k[1] for k in keys) + " | KE peak [mJ] | t(KE peak) [s] |",
-             "|---|---|" + "---|" * (len(keys) + 2)]
-    grid = np.array(ref["grid_t"])
+    ref = json.loads((data / "reference.json").read_text())
+    te = ref["setup"]["t_end"]
+    keys = (("runout_late", f"run-out (median tip {te - RUNOUT_WINDOW:g}-{te:g} s) [cm]", 100.0),
+            ("runout", f"x_tip at {te:g} s [cm]", 100.0), ("tip_range_late", "tip range, last 0.1 s [mm]", 1e3),
+            ("x_toe", "toe [cm]", 100.0), ("top", "top angle [deg]", 1.0), ("foot", "foot angle [deg]", 1.0),
+            ("slope", "fast slope [deg]", 1.0), ("height_above_layer", "final height above layer [cm]", 100.0),
+            ("ke_end_over_peak", f"KE({te:g} s)/KE peak", 1.0))
+    fmt = lambda v, f: "–" if v is None else (f"{v * f:.2e}" if f == 1.0 and abs(v) < 0.1 else f"{v * f:.2f}")  # noqa: E731
+    lines = ["| seed | code | " + " | ".join(k[1] for k in keys) + " | n moving (> 1 cm/s) | KE ahead of tip |"
+             " KE peak [mJ] | t(KE peak) [s] |", "|---|---|" + "---|" * (len(keys) + 4)]
     for seed, r in ref["seeds"].items():
         for code in ("grainflow", "liggghts"):
             c = r[code]
-            ke = np.array(c["ke_translational"], float)
-            lines.append(f"| {seed} | {code} | " + " | ".join(f"{c[k] * f:.2f}" for k, _, f in keys)
-                         + f" | {ke.max() * 1e3:.3f} | {grid[int(np.argmax(ke))]:.3f} |")
+            lines.append(f"| {seed} | {code} | " + " | ".join(fmt(c[k], f) for k, _, f in keys)
+                         + f" | {c['n_moving']} | {c['ke_end_ahead_frac']:.2f} | {c['ke_peak'] * 1e3:.3f} |"
+                         f" {c['t_ke_peak']:.3f} |")
     for code in ("grainflow", "liggghts"):
         st = ref[f"stats_{code}"]
         lines.append(f"| mean ± sd | {code} | " + " | ".join(
-            f"{st[k]['mean'] * f:.2f} ± {st[k]['std'] * f:.2f}" for k, _, f in keys) + " | | |")
+            f"{fmt(st[k]['mean'], f)} ± {fmt(st[k]['std'], f)}" if k in st else "" for k, _, f in keys)
+            + " | | | | |")
     # The issue's criteria (tests/python/test_collapse_liggghts.py, criteria()), both ways round.
     g, lg = ref["stats_grainflow"], ref["stats_liggghts"]
+    grid = np.array(ref["grid_t"])
     mg, ml = np.array(g["ke_mean"], float), np.array(lg["ke_mean"], float)
     for name, sig in (("sigma_lig", np.array(lg["ke_std"], float)), ("sigma_gf", np.array(g["ke_std"], float))):
         ok = np.abs(mg - ml) <= 2 * sig + 1e-12
         z = np.abs(mg - ml)[1:] / sig[1:]
-        lines.append(f"\nKE: |mean_gf - mean_lig| <= 2 {name} at {int(ok.sum())} of {ok.size} grid times; "
-                     f"largest |diff|/{name} = {z.max():.2f} at t = {grid[1:][int(np.argmax(z))]:.3f} s")
-    for k, tol in (("runout_late", D_P), ("runout", D_P), ("top", 1.0), ("foot", 1.0), ("slope", 1.0),
-                   ("height_above_layer", D_P)):
-        dlt = g[k]["mean"] - lg[k]["mean"]
-        lines.append(f"{k}: grainflow {g[k]['mean']:.5g} +- {g[k]['std']:.2g}, LIGGGHTS {lg[k]['mean']:.5g} "
-                     f"+- {lg[k]['std']:.2g}, diff {dlt:.3g} (tol {tol:g}) -> {'PASS' if abs(dlt) <= tol else 'FAIL'}")
+        bad = grid[~ok]
+        lines.append(f"\nKE: |mean_gf - mean_lig| <= 2 {name} at {int(ok.sum())} of {ok.size} grid times "
+                     f"(outside at t = {', '.join(f'{t:.3f}' for t in bad)} s); largest |diff|/{name} = "
+                     f"{z.max():.2f} at t = {grid[1:][int(np.argmax(z))]:.3f} s; within 1 {name} at "
+                     f"{int((np.abs(mg - ml) <= sig + 1e-12).sum())}")
+    lines.append("")
+    for k, tol in (("runout_late", D_P), ("runout", D_P), ("x_toe", D_P), ("top", 1.0), ("foot", 1.0),
+                   ("slope", 1.0), ("height_above_layer", D_P)):
+        lines.append(_compare_line(k, g[k], lg[k], tol))
+    snap = f"t{SNAPSHOT_T:g}"
+    if snap in g:
+        lines.append(f"\nThe same runs at t = {SNAPSHOT_T:g} s (reduced as if stopped there):")
+        for k, tol in (("runout_late", D_P), ("runout", D_P), ("x_toe", D_P), ("top", 1.0), ("foot", 1.0),
+                       ("slope", 1.0), ("height_above_layer", D_P)):
+            lines.append(_compare_line(k, g[snap][k], lg[snap][k], tol))
+        lines.append("per seed (grainflow / LIGGGHTS) runout_late at 0.5 s [cm]: " + "; ".join(
+            f"{s}: {r['grainflow'][snap]['runout_late'] * 100:.2f} / {r['liggghts'][snap]['runout_late'] * 100:.2f}"
+            for s, r in ref["seeds"].items()))
     # Early agreement: divergence of grainflow from LIGGGHTS per seed, and the yardsticks of packing 1.
     td = np.array(ref["divergence_t"])
     pick = [k for k, t in enumerate(td) if round(t * 1e3) in (1, 2, 3, 4, 5, 7, 10, 20, 30, 50, 100, 200, 500)]
@@ -700,10 +941,17 @@ EARLY_TEST_T = 0.003
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("what", choices=["packings", "liggghts", "grainflow", "sensitivity", "reduce", "forces", "report", "all"])
+    ap.add_argument("what", choices=["packings", "liggghts", "grainflow", "extend", "rolling", "sensitivity",
+                                     "reduce", "forces", "report", "all"])
     ap.add_argument("--work", type=Path, default=Path(os.environ.get("GF_LIG_WORK", "/tmp/gf_liggghts_collapse")))
     ap.add_argument("--seeds", type=int, nargs="*", default=list(SEEDS))
+    ap.add_argument("--t-end", type=float, default=T_END,
+                    help=f"collapse duration [s] (default {T_END}: the first study); runs and reduction follow it")
+    ap.add_argument("--code", choices=["liggghts", "grainflow"], nargs="*", default=["liggghts", "grainflow"],
+                    help="extend: which codes' runs to continue to --t-end")
+    ap.add_argument("--data", type=Path, default=DATA, help="where reduce writes and report reads reference.json")
     a = ap.parse_args()
+    set_t_end(a.t_end)
     a.work.mkdir(parents=True, exist_ok=True)
     if a.what in ("packings", "all"):
         info = [build_packing(s, a.work) for s in a.seeds]
@@ -714,15 +962,26 @@ def main() -> None:
             save_run(a.work / f"liggghts_{s}.npz", read_liggghts(a.work / f"liggghts_{s}"))
     if a.what in ("grainflow", "all"):
         for s in a.seeds:
-            save_run(a.work / f"grainflow_{s}.npz", run_grainflow(s, a.work))
+            save_run(a.work / f"grainflow_{s}.npz", run_grainflow(s, a.work, checkpoint=True))
+    if a.what == "extend":
+        for s in a.seeds:
+            for code in a.code:
+                extend_run(s, a.work, code)
+    if a.what == "rolling":
+        r = rolling_check(a.work, a.seeds[0])
+        dv = r["divergence"]
+        for k in range(0, len(dv["t"]), 10):
+            print(f"t = {dv['t'][k]:.3f} s: max distance {dv['max'][k]:.2e} m; mean speed grainflow "
+                  f"{r['grainflow']['mean_speed'][k]:.4f}, LIGGGHTS {r['liggghts']['mean_speed'][k]:.4f} m/s")
     if a.what in ("forces", "all"):
         (a.work / "forces.json").write_text(json.dumps(check_forces(a.work, a.seeds[0])))
     if a.what in ("sensitivity", "all"):
         sensitivity(a.work, a.seeds[0])
     if a.what in ("reduce", "all"):
-        reduce_all(a.work, a.seeds)
+        a.data.mkdir(parents=True, exist_ok=True)
+        reduce_all(a.work, a.seeds, a.data)
     if a.what in ("report", "all"):
-        print(report())
+        print(report(a.data))
 
 
 if __name__ == "__main__":
