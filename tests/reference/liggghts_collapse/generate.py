@@ -663,6 +663,39 @@ def divergence(a: dict, b: dict) -> dict:
     return out
 
 
+SHEET_T0 = 0.3              # the sparse front sheet is measured from this time on [s]
+
+
+def sheet_deceleration(run: dict, t0: float = SHEET_T0) -> dict:
+    """Mean rate of change of the horizontal speed of isolated spheres rolling on the frozen layer [m/s^2].
+
+    Between consecutive 5 ms frames after ``t0``: mobile spheres in the lowest band (z - r < z_L + d), faster
+    than 5 cm/s in both frames, with no other mobile sphere within 1.05 d in either frame (they touch only the
+    layer, the floor or a wall), more than 2 d from the side walls. dv/dt of each such sphere over the interval;
+    mean, standard error and count. This is the late front's motion that decides where the tip comes to rest.
+    """
+    steps = [k for k in sorted(run["frames"]) if k * DT >= t0 - 1e-9]
+    acc = []
+    for s0, s1 in zip(steps[:-1], steps[1:]):
+        sel = []
+        for s in (s0, s1):
+            fr = run["frames"][s]
+            mob = np.asarray(fr["type"]) == 0
+            lay = ~mob
+            x = fr["x"][mob]
+            z_L = C.fixed_layer_top(fr["x"][lay, 2], np.full(int(lay.sum()), R_P))
+            n = C.neighbour_counts(x, 1.05 * D_P, period=(None, WIDTH, None))
+            vh = np.hypot(fr["v"][mob, 0], fr["v"][mob, 1])
+            ok = (x[:, 2] - R_P < z_L + D_P) & (n == 0) & (vh > 0.05) & (x[:, 0] > 2 * D_P) & (
+                x[:, 0] < LENGTH - 2 * D_P)
+            sel.append((ok, vh))
+        ok = sel[0][0] & sel[1][0]
+        acc.extend(((sel[1][1] - sel[0][1])[ok] / ((s1 - s0) * DT)).tolist())
+    a = np.array(acc)
+    return {"mean": float(a.mean()) if a.size else float("nan"),
+            "sem": float(a.std(ddof=1) / math.sqrt(a.size)) if a.size > 1 else float("nan"), "n": int(a.size)}
+
+
 def truncate_run(run: dict, t_end: float) -> dict:
     """The frames of ``run`` up to ``t_end`` [s] and its KE samples up to then (a shorter run, as if stopped)."""
     n = int(round(t_end / DT))
@@ -705,6 +738,7 @@ def reduce_run(run: dict) -> dict:
             "tip_range_late": float(np.ptp(tips[late])) if late.size else float("nan"),
             "n_moving": int((np.linalg.norm(last["v"][mob], axis=1) > 0.01).sum()),
             "ke_end_ahead_frac": float(e_p[ahead].sum() / max(e_p.sum(), 1e-300)),
+            "sheet_decel": sheet_deceleration(run),
             **{k: fin[k] for k in ("top", "foot", "slope", "height", "height_above_layer", "z_L", "x_toe")}}
 
 
