@@ -139,6 +139,7 @@ int main(int argc, char** argv) {
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
   };
   comm.barrier();
+  const double x0 = solver.ghost_exchange_seconds();
   const double c0 = cpu_now();
   const auto t0 = std::chrono::steady_clock::now();
   for (long s = warmup + 1; s <= warmup + steps; ++s) {
@@ -147,10 +148,19 @@ int main(int argc, char** argv) {
   }
   comm.barrier();
   const auto t1 = std::chrono::steady_clock::now();
-  const double cpu = comm.sum(cpu_now() - c0);
+  const double cpu_rank = cpu_now() - c0;
+  const double cpu = comm.sum(cpu_rank);
   const double sec = std::chrono::duration<double>(t1 - t0).count();
   const std::int64_t n_total = comm.sum(static_cast<std::int64_t>(p.n_local));
   const std::int64_t n_max = comm.max(static_cast<std::int64_t>(p.n_local));
+  // Per rank: wall time in the per-step ghost exchange (waiting for the other
+  // rank included), and CPU time of the timed steps minus that wait (the wait
+  // polls, burning CPU at the same rate): the rank's own work, whatever else
+  // ran on its core. Shows load imbalance and the cost of synchronisation.
+  std::vector<double> wait(2 * static_cast<std::size_t>(nranks), 0.0);
+  wait[2 * rank] = solver.ghost_exchange_seconds() - x0;
+  wait[2 * rank + 1] = cpu_rank;
+  comm.sum_inplace(wait);
   const gf::dem::KineticEnergy ke = solver.kinetic_energy();
   const std::int64_t contacts = solver.contact_count();
   double x_front = 0.0;
@@ -165,6 +175,11 @@ int main(int argc, char** argv) {
                 static_cast<long long>(n_total), static_cast<long long>((n_total + nranks - 1) / nranks));
     for (int c : decomp.cuts()[0]) std::printf(" %d", c);
     std::printf("; front x = %.4f m\n", x_front);
+    if (nranks > 1) {
+      std::printf("per rank: ghost exchange wall [s] / cpu - exchange [s]:");
+      for (int r = 0; r < nranks; ++r) std::printf(" %.3f / %.3f", wait[2 * r], wait[2 * r + 1] - wait[2 * r]);
+      std::printf("\n");
+    }
     std::printf("particle-steps/s: %.4e\n", static_cast<double>(n_total) * steps / sec);
     std::printf("particle-steps/cpu-s: %.4e\n", static_cast<double>(n_total) * steps / cpu);
     std::printf("checksum: ke=%.12g contacts=%lld\n", ke.translational, static_cast<long long>(contacts));

@@ -4,6 +4,7 @@
 // neighbours' particles) are rebuilt, and new Verlet lists read the histories
 // back from the slots.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -275,52 +276,56 @@ void DemSolver::build_ghosts() {
 }
 
 // Forward communication of positions and velocities of the ghosts, every step
-// between rebuilds (the ghost layout stays the same).
-void DemSolver::update_ghosts() {
+// between rebuilds (the ghost layout stays the same), together with the
+// rebuild vote: returns whether any rank voted for a rebuild.
+bool DemSolver::update_ghosts(bool vote) {
   const int nr = comm_.size();
-  // The exchange is collective: a rank without ghosts of its own may still owe
-  // its particles' new state to a neighbour that holds them as ghosts.
-  if (nr == 1 && p_.n_ghost() == 0) return;
-  const int me = comm_.rank();
   Vec3* x = p_.x.data();
   Vec3* v = p_.v.data();
   Vec3* w = p_.omega.data();
-  if (nr == 1) {
-    int k = p_.n_local;
-    for (const auto& g : ghost_send_[0]) {
+  const int me = comm_.rank();
+  // Own periodic images (the only ghosts on one rank).
+  auto copy_own = [&](int k) {
+    for (const auto& g : ghost_send_[me]) {
       x[k] = x[g.index] + g.shift;
       v[k] = v[g.index];
       w[k] = w[g.index];
       ++k;
     }
-    return;
+    return k;
+  };
+  if (nr == 1) {
+    if (!vote && p_.n_ghost() > 0) copy_own(p_.n_local);
+    return vote;
   }
-  std::vector<std::vector<char>> send(nr);
+  // The exchange is collective: a rank without ghosts of its own may still owe
+  // its particles' new state to a neighbour that holds them as ghosts.
+  constexpr std::size_t kRecord = 9 * sizeof(double);
+  ghost_buf_send_.resize(nr);
+  ghost_buf_recv_.resize(nr);
   for (int r = 0; r < nr; ++r) {
+    auto& b = ghost_buf_send_[r];
+    b.clear();
+    ghost_buf_recv_[r].resize(r == me ? 0 : std::size_t(ghost_recv_count_[r]) * kRecord);
     if (r == me) continue;
-    auto& b = send[r];
-    b.reserve(ghost_send_[r].size() * 9 * sizeof(double));
+    b.reserve(ghost_send_[r].size() * kRecord);
     for (const auto& g : ghost_send_[r]) {
       put_raw(b, x[g.index] + g.shift);
       put_raw(b, v[g.index]);
       put_raw(b, w[g.index]);
     }
   }
-  const auto recv = comm_.exchange(send);
+  const auto t0 = std::chrono::steady_clock::now();
+  const bool any = comm_.exchange_known(ghost_buf_send_, ghost_buf_recv_, vote);
+  comm_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (any) return true;  // rebuild() replaces the ghosts
   int k = p_.n_local;
   for (int src = 0; src < nr; ++src) {
     if (src == me) {
-      for (const auto& g : ghost_send_[me]) {
-        x[k] = x[g.index] + g.shift;
-        v[k] = v[g.index];
-        w[k] = w[g.index];
-        ++k;
-      }
+      k = copy_own(k);
       continue;
     }
-    const char* q = recv[src].data();
-    if (recv[src].size() != std::size_t(ghost_recv_count_[src]) * 9 * sizeof(double))
-      throw core::Error("DemSolver: ghost update from rank " + std::to_string(src) + " has the wrong size");
+    const char* q = ghost_buf_recv_[src].data();
     for (int c = 0; c < ghost_recv_count_[src]; ++c) {
       x[k] = get_raw<Vec3>(q);
       v[k] = get_raw<Vec3>(q);
@@ -328,6 +333,7 @@ void DemSolver::update_ghosts() {
       ++k;
     }
   }
+  return false;
 }
 
 void DemSolver::build_lists() {

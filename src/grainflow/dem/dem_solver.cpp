@@ -387,7 +387,9 @@ int DemSolver::loop_threads() const {
 #endif
 }
 
-bool DemSolver::need_rebuild() const {
+// This rank's part of the rebuild decision (no communication): an owned
+// particle or a wall moved more than skin/2 since the last rebuild.
+bool DemSolver::need_rebuild_local() const {
   const double lim2 = 0.25 * skin_ * skin_;  // moved more than skin/2 (spec §2.2)
   bool flag = false;
   const int n = p_.n_local;
@@ -402,7 +404,7 @@ bool DemSolver::need_rebuild() const {
   flag = m2 > lim2;
   for (std::size_t k = 0; k < walls_.size() && !flag; ++k)
     flag = norm2(walls_[k].offset - wall_ref_offset_[k]) > lim2;
-  return comm_.size() > 1 ? comm_.any(flag) : flag;
+  return flag;
 }
 
 // Velocity Verlet as LIGGGHTS fix nve/sphere (spec physics.md §2.1).
@@ -434,11 +436,14 @@ void DemSolver::step() {
   half_kick(true);                       // §2.1 steps 1 and 2
   ++step_;
   update_walls(time());
-  if (force_rebuild_ || need_rebuild()) {  // §2.1 step 3
+  // §2.1 step 3. On several ranks the ghost update and the (global) rebuild
+  // decision travel in one communication round; on a rebuild step the updated
+  // ghosts are discarded, rebuild() makes them anew from the owned particles.
+  if (force_rebuild_) {
     force_rebuild_ = false;
     rebuild();
-  } else {
-    update_ghosts();
+  } else if (update_ghosts(need_rebuild_local())) {
+    rebuild();
   }
   compute_forces(true);                  // §2.1 step 4
   half_kick(false);                      // §2.1 step 5

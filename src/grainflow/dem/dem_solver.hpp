@@ -127,6 +127,9 @@ class DemSolver {
   double max_overlap_ratio() const;       // max δ_n / r over contacts at the last force evaluation, global
   void check_health() const;              // throws core::InstabilityError (NaN, overlap)
   std::int64_t rebuild_count() const { return n_rebuilds_; }
+  // Wall time this rank spent in the per-step ghost exchange (waiting for its neighbours included) [s];
+  // 0 on one rank. For load-balance diagnostics: compute time = step time − this.
+  double ghost_exchange_seconds() const { return comm_seconds_; }
   // Rebuild lists, ghosts and ownership at the next step (call on every rank,
   // e.g. after the Decomposition the solver refers to was rebalanced).
   void request_rebuild() { force_rebuild_ = true; }
@@ -189,7 +192,7 @@ class DemSolver {
   void check_new_wall(const std::string& key, int type) const;  // material index, before setup()  // owned particle i: type, radius, mass, finite state, inside the domain
   void check_time_step();
   void update_walls(double t);
-  bool need_rebuild() const;
+  bool need_rebuild_local() const;
   void rebuild();
   void relayout();              // rebuild() after save_histories(): wrap, remove, migrate, sort, ghosts, lists
   void remove_escaped();        // delete owned particles beyond a remove_outside face
@@ -198,7 +201,7 @@ class DemSolver {
   void migrate();
   void sort_by_cell();
   void build_ghosts();
-  void update_ghosts();
+  bool update_ghosts(bool vote);
   void build_lists();
   void refresh_pair_index();
   void refresh_integration_factors();
@@ -261,6 +264,9 @@ class DemSolver {
   std::vector<double> pair_Ir_;     // EPSD rolling inertia [kg m^2]
   std::vector<double> inv_radius_;  // 1 / r per particle (owned + ghosts) [1/m]
   std::vector<int> touching_, touch_prev_;
+  // Per-step ghost update buffers (kept to avoid allocation) and its time.
+  std::vector<std::vector<char>> ghost_buf_send_, ghost_buf_recv_;
+  double comm_seconds_ = 0.0;
   std::vector<ContactResult> results_;  // per touching pair, threaded path
   int n_touch_prev_ = 0;
 };

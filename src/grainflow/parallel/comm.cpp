@@ -103,4 +103,32 @@ std::vector<std::vector<char>> Comm::exchange(const std::vector<std::vector<char
   return recv;
 }
 
+bool Comm::exchange_known(const std::vector<std::vector<char>>& send, std::vector<std::vector<char>>& recv,
+                          bool vote) const {
+  if (static_cast<int>(send.size()) != size_ || static_cast<int>(recv.size()) != size_)
+    throw core::Error("Comm::exchange_known: one send and one receive buffer per rank required");
+  if (size_ == 1) {
+    recv[0] = send[0];
+    return vote;
+  }
+  std::vector<MPI_Request> reqs;
+  reqs.reserve(2 * size_);
+  for (int r = 0; r < size_; ++r)
+    if (!recv[r].empty()) {
+      reqs.emplace_back();
+      MPI_Irecv(recv[r].data(), static_cast<int>(recv[r].size()), MPI_BYTE, r, 7102, comm_, &reqs.back());
+    }
+  for (int r = 0; r < size_; ++r)
+    if (!send[r].empty()) {
+      reqs.emplace_back();
+      MPI_Isend(send[r].data(), static_cast<int>(send[r].size()), MPI_BYTE, r, 7102, comm_, &reqs.back());
+    }
+  // The blocking reduction progresses the messages while it waits (a
+  // non-blocking MPI_Iallreduce costs more here: Open MPI's libnbc locks).
+  int mine = vote ? 1 : 0, all = 0;
+  MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_LOR, comm_);
+  MPI_Waitall(static_cast<int>(reqs.size()), reqs.data(), MPI_STATUSES_IGNORE);
+  return all != 0;
+}
+
 }  // namespace gf::parallel

@@ -39,6 +39,13 @@ class Comm {
   // Sparse all-to-all of byte messages: send[r] goes to rank r, the result
   // holds what each rank sent to us (result[r] from rank r).
   std::vector<std::vector<char>> exchange(const std::vector<std::vector<char>>& send) const;
+  // The same when both sides know the sizes (recv[r] sized by the caller to
+  // what rank r sends; no size round), completed in one wait together with a
+  // logical OR of `vote` over all ranks, which it returns: the per-step ghost
+  // update of the DEM with its rebuild decision: the messages are posted, then
+  // one MPI_Allreduce, then the wait (no size round, no separate reduction).
+  bool exchange_known(const std::vector<std::vector<char>>& send, std::vector<std::vector<char>>& recv,
+                      bool vote) const;
 
  private:
   MPI_Comm comm_;
