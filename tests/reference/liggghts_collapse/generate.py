@@ -591,8 +591,10 @@ def extend_run(seed: int, work: Path, code: str) -> None:
         if rc != 0:
             raise SystemExit(f"LIGGGHTS extension failed for seed {seed} (rc {rc}); see {wd}")
         new = read_liggghts(wd, dump, log)
-        # The dump's first frame is the restart state itself: the same numbers as the run's last frame.
-        assert np.array_equal(new["frames"][n_from]["x"], old["frames"][n_from]["x"]), "restart != last frame"
+        # The dump's first frame is the restart state itself: the run's last frame (y possibly wrapped by W).
+        d = new["frames"][n_from]["x"] - old["frames"][n_from]["x"]
+        d[:, 1] -= WIDTH * np.round(d[:, 1] / WIDTH)
+        assert np.abs(d).max() < 1e-12, f"restart differs from the last frame by {np.abs(d).max():.3e} m"
         del new["frames"][n_from]
         new["ke"] = new["ke"][new["ke"][:, 0] > n_from]
     path.rename(work / f"{code}_{seed}_to{n_from}.npz")
