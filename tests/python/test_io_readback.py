@@ -72,6 +72,25 @@ def test_particles_vtu_meshio(tmp_path):
     assert not list(tmp_path.glob("*.tmp"))
 
 
+def test_particles_vtu_meshio_with_coinciding_offsets(tmp_path):
+    # 120 particles with int64 id, int32 type and int32 tag: in document order the base64 offset meshio
+    # gives the third array (1292 + 652) equals the raw offset of the fourth (968 + 488 + 488 = 1944), and a
+    # reader that looks arrays up by offset while rewriting them takes the wrong one (the engine writes the
+    # blocks in reverse order for that reason, io/vtk_xml.cpp Appended).
+    rng = np.random.default_rng(4)
+    n = 120
+    x = rng.random((n, 3))
+    arrays = {"id": np.arange(n, dtype=np.int64) + 7, "type": (np.arange(n) % 3).astype(np.int32),
+              "tag": (np.arange(n) // 10).astype(np.int32), "radius": rng.random(n), "v": rng.random((n, 3))}
+    path = tmp_path / "p.vtu"
+    engine.write_particles_vtu(str(path), x, arrays)
+    m = meshio.read(path)
+    assert np.array_equal(m.points, x)
+    for k, a in arrays.items():
+        assert m.point_data[k].shape == a.shape, k
+        assert np.array_equal(m.point_data[k], a), k
+
+
 def test_triangle_mesh_vtu_meshio(tmp_path):
     pts = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0.25], [0.5, 0.5, 1]], dtype=float)
     tri = np.array([[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]], dtype=np.int64)

@@ -46,18 +46,49 @@ DataArray make(std::string name, VtkType t, const void* p, std::size_t n, int nc
 
 // The appended-data block under construction: the XML refers to each array by
 // its offset; the bytes follow after the closing XML of the dataset.
+//
+// The blocks are stored in the reverse of their order in the XML (the last
+// array's bytes first). Any order is valid VTK; this one is also read right by
+// meshio (5.3), which re-encodes raw appended data block by block in byte
+// order and finds each block's array by its offset attribute after having
+// rewritten the attributes of the earlier blocks to base64 offsets: with the
+// blocks in document order, a rewritten offset can equal the raw offset of a
+// later array (e.g. 120 particles: id, type, tag give 1944 both ways) and the
+// wrong array receives the data. In reverse order every rewritten array lies
+// after the one looked up, so the lookup finds the right one.
 class Appended {
  public:
-  // Registers `bytes` bytes at p and returns the array's offset.
-  std::uint64_t add(const void* p, std::size_t bytes) {
-    const std::uint64_t off = size_;
+  // Registers `bytes` bytes at p; returns the array's placeholder in the XML
+  // (resolve() replaces it with the offset once all blocks are known).
+  std::string add(const void* p, std::size_t bytes) {
     blocks_.push_back({p, bytes});
-    size_ += sizeof(std::uint64_t) + bytes;
-    return off;
+    return std::string(1, kMark) + std::to_string(blocks_.size() - 1) + kMark;
+  }
+  // The XML with every placeholder replaced by its block's offset.
+  std::string resolve(const std::string& xml) const {
+    std::vector<std::uint64_t> off(blocks_.size());
+    std::uint64_t pos = 0;
+    for (std::size_t k = blocks_.size(); k-- > 0;) {
+      off[k] = pos;
+      pos += sizeof(std::uint64_t) + blocks_[k].bytes;
+    }
+    std::string out;
+    out.reserve(xml.size());
+    for (std::size_t i = 0; i < xml.size(); ++i) {
+      if (xml[i] != kMark) {
+        out += xml[i];
+        continue;
+      }
+      const std::size_t end = xml.find(kMark, i + 1);
+      out += std::to_string(off[std::stoull(xml.substr(i + 1, end - i - 1))]);
+      i = end;
+    }
+    return out;
   }
   void write(AtomicFile& f) const {
     f.write("  <AppendedData encoding=\"raw\">\n   _");
-    for (const auto& b : blocks_) {
+    for (std::size_t k = blocks_.size(); k-- > 0;) {
+      const Block& b = blocks_[k];
       const std::uint64_t n = b.bytes;
       f.write(&n, sizeof n);
       f.write(b.p, b.bytes);
@@ -66,12 +97,12 @@ class Appended {
   }
 
  private:
+  static constexpr char kMark = '\x01';  // never in our XML otherwise: xml_escape replaces control characters
   struct Block {
     const void* p;
     std::size_t bytes;
   };
   std::vector<Block> blocks_;
-  std::uint64_t size_ = 0;
 };
 
 void check_array(const DataArray& a, std::size_t n_expected, const std::string& path, const char* where) {
@@ -86,7 +117,7 @@ void check_array(const DataArray& a, std::size_t n_expected, const std::string& 
     throw core::Error("VTK output '" + path + "': array '" + a.info.name + "' has no data");
 }
 
-void data_array_tag(std::ostringstream& x, const ArrayInfo& a, std::uint64_t offset, const char* indent) {
+void data_array_tag(std::ostringstream& x, const ArrayInfo& a, const std::string& offset, const char* indent) {
   x << indent << "<DataArray type=\"" << vtk_type_name(a.type) << "\"";
   if (!a.name.empty()) x << " Name=\"" << xml_escape(a.name) << "\"";
   // Scalars omit NumberOfComponents (VTK's default of 1), as VTK's own writer
@@ -113,7 +144,7 @@ std::string file_header(const char* type) {
 
 void finish(const std::string& path, const std::string& xml, const Appended& app) {
   AtomicFile f(path);
-  f.write(xml);
+  f.write(app.resolve(xml));
   app.write(f);
   f.write("</VTKFile>\n");
   f.commit();
@@ -183,7 +214,8 @@ std::string xml_escape(const std::string& s) {
       case '>': r += "&gt;"; break;
       case '"': r += "&quot;"; break;
       case '\'': r += "&apos;"; break;
-      default: r += c;
+      default:  // control characters are not allowed in XML 1.0 (and 0x01 marks offsets while writing)
+        r += (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n' && c != '\r') ? '?' : c;
     }
   }
   return r;
