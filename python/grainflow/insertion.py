@@ -28,6 +28,7 @@ class ParticleBatch:
     x: np.ndarray       # (n, 3) m
     radius: np.ndarray  # (n,) m
     v: np.ndarray       # (n, 3) m/s
+    tag: np.ndarray | None = None  # (n,) int32 labels from a particle file's tag column; None: the group's tag
 
     def __len__(self) -> int:
         return len(self.radius)
@@ -160,7 +161,7 @@ def place_group(group: dict, index: int, base_dir: Path, *, existing: np.ndarray
         else:
             raise ValueError(f"{name}.file {path} holds no radius column and the group sets no radius")
         v = np.asarray(data["velocity"], float) if "velocity" in data else np.tile(v0, (len(x), 1))
-        return ParticleBatch(x, r, v)
+        return ParticleBatch(x, r, v, data.get("tag"))
     r = float(group["radius"])
     lo, hi = group["region"]["lo"], group["region"]["hi"]
     if kind == "lattice":

@@ -3,14 +3,15 @@
 The spec's procedure (case-column-collapse §4) as case-file actions: insert a
 group (random placement avoids the particles present), settle until an energy
 criterion or for a time, delete by height or region, freeze (and re-label) by
-height or region. Walls rest at their pose of t = 0 throughout; afterwards the
+height or region, mark horizontal layers (§4 step 8, marker packing C: a tag per
+particle, optionally the dissertation's alternate material or diameter). Walls rest at their pose of t = 0 throughout; afterwards the
 clock is set back to t = 0 and wall motion is switched on, so the gate laws of
 the run count from the end of the preparation.
 
 Written to the output folder: ``prepare.csv`` (one row per energy test and per
 step), ``packing.csv`` (x, y, z, radius, type = index into ``[[materials]]``,
-frozen = 0/1 of every particle at the end; an ``[[insert]] kind = "file"``
-reads it, ignoring the last two columns) and ``packing.json`` (counts, porosities by
+frozen = 0/1, tag of every particle at the end; an ``[[insert]] kind = "file"``
+reads it, with its tags, ignoring type and frozen) and ``packing.json`` (counts, porosities by
 :func:`grainflow.analysis.packing.packing_summary`, preparation time).
 """
 
@@ -47,14 +48,14 @@ def _select(st: dict, x: np.ndarray) -> np.ndarray:
 
 
 def write_packing_csv(path: Path, g: dict) -> None:
-    """``x,y,z,radius,type,frozen`` of every particle (SI units), readable by ``[[insert]] kind = "file"``."""
+    """``x,y,z,radius,type,frozen,tag`` of every particle (SI units), readable by ``[[insert]] kind = "file"``."""
     order = np.lexsort((g["x"][:, 0], g["x"][:, 1], g["x"][:, 2]))
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["x", "y", "z", "radius", "type", "frozen"])
+        w.writerow(["x", "y", "z", "radius", "type", "frozen", "tag"])
         for k in order:
             w.writerow([repr(float(v)) for v in g["x"][k]] + [repr(float(g["radius"][k])), int(g["type"][k]),
-                                                              int(g["frozen"][k])])
+                                                              int(g["frozen"][k]), int(g["tag"][k])])
 
 
 def prepare(sim, out: Path | str | None = None, *, log=None) -> dict:
@@ -135,6 +136,11 @@ def prepare(sim, out: Path | str | None = None, *, log=None) -> dict:
                         f"{key}.max_time = {st['max_time']:g} s: settling did not reach {crit} < {limit:g} J "
                         f"({crit.removeprefix('until_')} = {value:.3g} J after {sim.time - t0:.4g} s); the state "
                         f"reached is in {base}.gfc. Allowed: a larger max_time [s] or a larger {crit} [J]")
+        elif kind == "mark":
+            changed = _mark_layers(sim, st)
+            say(f"{key}: marked {changed if changed != '' else 'the selected'} particles in layers of "
+                f"{st['layer_thickness']:g} m")
+            record(i, kind, changed)
         else:  # delete, freeze
             x = np.asarray(sim.particles.x, float)
             sel = _select(st, x)
@@ -173,6 +179,33 @@ def prepare(sim, out: Path | str | None = None, *, log=None) -> dict:
     sim.engine.reset_clock()
     sim.engine.wall_motion = True
     return summary
+
+
+def _mark_layers(sim, st: dict) -> int:
+    """Tags the selected owned particles by layer, 1 + floor((z − z0)/thickness); even-numbered layers take
+    ``alternate_material`` and grow by ``alternate_diameter_increase`` where given. Returns the count (one
+    rank; "" under MPI, as the freeze step)."""
+    x = np.asarray(sim.particles.x, float)
+    sel = _select(st, x)
+    if st.get("only_mobile", True):
+        sel &= (np.asarray(sim.particles.flags).astype(np.int64) & 1) == 0
+    z0, h = float(st["z0"]), float(st["layer_thickness"])
+    sel &= x[:, 2] >= z0
+    layer = 1 + np.floor((x[:, 2] - z0) / h).astype(np.int64)
+    if np.any(layer[sel] >= 2**31):
+        raise PreparationError(f"prepare: mark layer_thickness = {h:g} m gives more than 2^31 layers")
+    tag = np.asarray(sim.particles.tag, np.int32).copy()
+    tag[sel] = layer[sel].astype(np.int32)
+    even = sel & (layer % 2 == 0)
+    material = radius = None
+    if "alternate_material" in st:
+        material = np.asarray(sim.particles.type, np.int32).copy()
+        material[even] = sim.material_index[st["alternate_material"]]
+    if "alternate_diameter_increase" in st:
+        radius = np.asarray(sim.particles.radius, float).copy()
+        radius[even] += 0.5 * float(st["alternate_diameter_increase"])
+    sim.change_particles(material=material, radius=radius, tag=tag)
+    return int(sel.sum()) if sim.nranks == 1 else ""
 
 
 def _write_rows(out: Path, rows: list[list], root: bool) -> None:

@@ -97,9 +97,10 @@ class ParticleArray:
 
 class Particles:
     """Owned particles of this rank: ``x`` [m], ``v`` [m/s], ``omega`` [1/s], ``f`` [N],
-    ``torque`` [N m], ``f_ext`` [N], ``radius`` [m], ``mass`` [kg], ``id``, ``type``, ``flags``."""
+    ``torque`` [N m], ``f_ext`` [N], ``radius`` [m], ``mass`` [kg], ``id``, ``type``, ``flags``, ``tag``
+    (user label: ``[[insert]] tag``, marker layers of a ``[[prepare]] kind = "mark"`` step)."""
 
-    _names = ("x", "v", "omega", "f", "torque", "f_ext", "radius", "mass", "id", "type", "flags")
+    _names = ("x", "v", "omega", "f", "torque", "f_ext", "radius", "mass", "id", "type", "flags", "tag")
 
     def __init__(self, sim: "Simulation"):
         self._sim = sim
@@ -416,11 +417,13 @@ class Simulation:
             flags |= FLAG_FROZEN
         if not g.get("contacts", True):
             flags |= FLAG_NO_CONTACTS
+        tags = batch.tag if batch.tag is not None else np.full(n, int(g.get("tag", 0)))
         return self._engine_sim.insert(
             np.arange(first_id, first_id + n, dtype=np.int64),
             np.full(n, self.material_index[g["material"]], dtype=np.int32),
             np.ascontiguousarray(batch.radius, dtype=float), np.ascontiguousarray(batch.x, dtype=float),
-            np.ascontiguousarray(batch.v, dtype=float), np.zeros((n, 3)), flags, f"insert[{i}]")
+            np.ascontiguousarray(batch.v, dtype=float), np.zeros((n, 3)), flags, f"insert[{i}]",
+            np.ascontiguousarray(tags, dtype=np.int32))
 
     def _insert(self) -> int:
         total = 0
@@ -455,12 +458,14 @@ class Simulation:
         return self._insert_batch(i, g, batch, self._engine_sim.next_free_id())
 
     def gather(self) -> dict[str, np.ndarray]:
-        """All particles of all ranks (collective): ``x`` (n, 3) m, ``radius`` (n,) m, ``type`` (n,), ``frozen`` (n,)."""
-        a = np.asarray(self._engine_sim.gather_spheres(), float).reshape(-1, 6)
+        """All particles of all ranks (collective): ``x`` (n, 3) m, ``radius`` (n,) m, ``type`` (n,), ``frozen`` (n,),
+        ``tag`` (n,), ``id`` (n,)."""
+        a = np.asarray(self._engine_sim.gather_spheres(), float).reshape(-1, 8)
         return {"x": a[:, :3].copy(), "radius": a[:, 3].copy(), "type": a[:, 4].astype(np.int32),
-                "frozen": (a[:, 5].astype(np.int64) & FLAG_FROZEN) != 0}
+                "frozen": (a[:, 5].astype(np.int64) & FLAG_FROZEN) != 0, "tag": a[:, 6].astype(np.int32),
+                "id": a[:, 7].astype(np.int64)}
 
-    def change_particles(self, *, material=None, frozen=None, remove=None) -> None:
+    def change_particles(self, *, material=None, frozen=None, remove=None, radius=None, tag=None) -> None:
         """Change the owned particles between steps (collective under MPI).
 
         Parameters
@@ -470,8 +475,12 @@ class Simulation:
         frozen : bool array (n_local,), optional
             New frozen state per owned particle (frozen: not integrated, still in contacts).
         remove : bool array (n_local,), optional
-            Owned particles to delete (after the other changes)."""
-        types = flags = rem = None
+            Owned particles to delete (after the other changes).
+        radius : float array (n_local,), optional
+            New radius per owned particle [m] (mass follows the volume).
+        tag : int array (n_local,), optional
+            New label per owned particle (no effect on the physics; written to the output)."""
+        types = flags = rem = radii = tags = None
         if material is not None:
             m = np.asarray(material)
             if m.dtype.kind in "US":
@@ -483,7 +492,11 @@ class Simulation:
             flags = np.ascontiguousarray(np.where(fz, fl | FLAG_FROZEN, fl & ~np.uint8(FLAG_FROZEN)), dtype=np.uint8)
         if remove is not None:
             rem = np.ascontiguousarray(remove, dtype=bool)
-        self._engine_sim.change_particles(types, flags, rem)
+        if radius is not None:
+            radii = np.ascontiguousarray(radius, dtype=float)
+        if tag is not None:
+            tags = np.ascontiguousarray(tag, dtype=np.int32)
+        self._engine_sim.change_particles(types, flags, rem, radii, tags)
 
     # --- state ----------------------------------------------------------------------------------
 

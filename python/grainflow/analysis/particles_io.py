@@ -37,6 +37,8 @@ class ParticleFrame:
     x : ndarray (n, 3), m
     v : ndarray (n, 3), m/s
     omega : ndarray (n, 3), 1/s
+    tag : ndarray (n,), int
+        User labels (marker layers, insert groups' ``tag``); zeros for output written before tags existed.
     """
 
     time: float
@@ -47,6 +49,11 @@ class ParticleFrame:
     x: np.ndarray
     v: np.ndarray
     omega: np.ndarray
+    tag: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.tag is None:
+            self.tag = np.zeros(len(self.id), np.int32)
 
     def __len__(self) -> int:
         return len(self.id)
@@ -115,7 +122,8 @@ def read_frame(path: str | Path, time: float = float("nan")) -> ParticleFrame:
     cat = {k: np.concatenate([p[k] for p in pieces]) for k in pieces[0]}
     order = np.argsort(cat["id"], kind="stable")
     return ParticleFrame(time, cat["id"][order], cat["type"][order], cat["radius"][order], cat["mass"][order],
-                         cat["Points"][order], cat["v"][order], cat["omega"][order])
+                         cat["Points"][order], cat["v"][order], cat["omega"][order],
+                         cat["tag"][order] if "tag" in cat else None)
 
 
 def read_series(run_dir: str | Path, *, t_min: float = -np.inf, every: int = 1) -> list[ParticleFrame]:

@@ -46,6 +46,11 @@ def _read_csv(path: Path) -> dict[str, np.ndarray]:
         out["radius"] = 0.5 * col["diameter"]
     if all(c in col for c in ("vx", "vy", "vz")):
         out["velocity"] = np.column_stack([col["vx"], col["vy"], col["vz"]])
+    if "tag" in col:
+        t = col["tag"]
+        if np.any(t != np.round(t)) or np.any(np.abs(t) >= 2**31):
+            raise ParticleFileError(f"{path}: column tag must hold 32-bit integers")
+        out["tag"] = t.astype(np.int32)
     return out
 
 

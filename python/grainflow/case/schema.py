@@ -320,6 +320,8 @@ INSERT = Table(
         Key("stage", "str", "",
             "When the group is placed: at t = 0 of the run (`start`), or by a `[[prepare]]` insert step "
             "(`prepare`).", "start", choices=("start", "prepare"), family="insertion stage"),
+        Key("tag", "int", "-", "Label of the group's particles (no effect on the physics; written to the output "
+            "as `tag`). A particle file's `tag` column takes precedence.", 0, range=Range(-2**31, 2**31 - 1)),
     ),
     notes=(
         "The resolved case always holds `radius` (a diameter is halved) and, for random placement, "
@@ -335,11 +337,11 @@ PREPARE_REGION = _box("prepare[].region", "Axis-aligned box; a particle belongs 
 PREPARE = Table(
     "prepare[]",
     "Packing preparation before t = 0, step by step (spec case-column-collapse §4): insert a `stage = \"prepare\"` "
-    "group, settle, delete, freeze. Walls rest at their t = 0 pose meanwhile; afterwards the clock is set to 0 and "
-    "the run starts from the packing (written to `packing.csv`, porosity in `packing.json`).",
+    "group, settle, delete, freeze, mark layers. Walls rest at their t = 0 pose meanwhile; afterwards the clock is "
+    "set to 0 and the run starts from the packing (written to `packing.csv`, porosity in `packing.json`).",
     (
-        Key("kind", "str", "", "What the step does.", REQUIRED, choices=("insert", "settle", "delete", "freeze"),
-            family="preparation step"),
+        Key("kind", "str", "", "What the step does.", REQUIRED,
+            choices=("insert", "settle", "delete", "freeze", "mark"), family="preparation step"),
         Key("group", "str", "", "Name of the `[[insert]]` group (with stage = \"prepare\") to place; a group may be "
             "placed by several steps (each draws new random positions).", REQUIRED, kinds=("insert",)),
         Key("until_ke", "float", "J",
@@ -359,18 +361,32 @@ PREPARE = Table(
         Key("check_every", "float", "s", "Interval at which the energy is tested and logged to `prepare.csv`.",
             0.005, range=_POS, kinds=("settle",)),
         Key("above", "float", "m", "Select particles whose centre lies above this height (z).", OPTIONAL,
-            kinds=("delete", "freeze"), default_doc="no height limit"),
+            kinds=("delete", "freeze", "mark"), default_doc="no height limit"),
         Key("below", "float", "m", "Select particles whose centre lies below this height (z).", OPTIONAL,
-            kinds=("delete", "freeze"), default_doc="no height limit"),
+            kinds=("delete", "freeze", "mark"), default_doc="no height limit"),
         Key("region", "table", "", "Select particles whose centre lies in this box.", OPTIONAL,
-            sub=PREPARE_REGION, kinds=("delete", "freeze"), default_doc="the whole domain"),
-        Key("only_mobile", "bool", "", "Select only particles that are not frozen.", True, kinds=("delete",)),
+            sub=PREPARE_REGION, kinds=("delete", "freeze", "mark"), default_doc="the whole domain"),
+        Key("only_mobile", "bool", "", "Select only particles that are not frozen.", True, kinds=("delete", "mark")),
+        Key("layer_thickness", "float", "m",
+            "Marker layers (spec case-column-collapse §4 step 8, packing C): the selected particles get the tag "
+            "1 + floor((z − z0)/layer_thickness) of the horizontal layer their centre lies in.", REQUIRED,
+            range=_POS, kinds=("mark",)),
+        Key("z0", "float", "m", "Bottom of marker layer 1 (particles below it keep their tag).", 0.0,
+            kinds=("mark",)),
+        Key("alternate_material", "str", "",
+            "Material the even-numbered layers take (a copy of the particle material: the dissertation's fast "
+            "packing C, type 3).", OPTIONAL, kinds=("mark",), default_doc="keep the material"),
+        Key("alternate_diameter_increase", "float", "m",
+            "Diameter increase of the particles of the even-numbered layers (the dissertation's slow packing C: "
+            "2e-7 m); the mass follows.", OPTIONAL, range=_POS, kinds=("mark",), default_doc="keep the size"),
         Key("material", "str", "",
             "Material the frozen particles take (e.g. a copy of the particle material that marks the fixed layer "
             "in the output).", OPTIONAL, kinds=("freeze",), default_doc="keep their material"),
     ),
     notes=(
         "`delete` and `freeze` need at least one of above, below, region; several are combined (all must hold).",
+        "`mark` tags every selected particle (all mobile ones without above, below, region) by its layer; tags "
+        "have no effect on the physics and appear in the particle output (`tag`) and in `packing.csv`.",
         "`settle` takes exactly one of until_ke, until_ke_per_particle, time.",
         "A case with `[[prepare]]` steps must not use cfd (the packing is prepared dry), and a restart continues "
         "from a checkpoint of the run proper.",

@@ -360,6 +360,13 @@ def _inserts(ctx: _Ctx) -> None:
 
 # --- [[prepare]] -------------------------------------------------------------------------------
 
+def _prepare_region(col, key: str, st: dict) -> None:
+    reg = st.get("region")
+    if reg is not None and "lo" in reg and "hi" in reg and any(reg["hi"][k] <= reg["lo"][k] for k in range(3)):
+        col.bad_value(f"{key}.region.hi", reg["hi"], S.PREPARE_REGION.key("hi"),
+                      "region hi must exceed lo on every axis", allowed=f"> region.lo = {format_value(reg['lo'])}")
+
+
 def _prepare(ctx: _Ctx) -> None:
     col, data = ctx.col, ctx.data
     dom = data["domain"]
@@ -396,12 +403,13 @@ def _prepare(ctx: _Ctx) -> None:
         elif kind in ("delete", "freeze"):
             if not any(k in st for k in ("above", "below", "region")):
                 col.add(f"{key}.above", f"a {kind} step needs above, below or region [m] to select particles")
-            reg = st.get("region")
-            if reg is not None and "lo" in reg and "hi" in reg and any(reg["hi"][k] <= reg["lo"][k] for k in range(3)):
-                col.bad_value(f"{key}.region.hi", reg["hi"], S.PREPARE_REGION.key("hi"),
-                              "region hi must exceed lo on every axis", allowed=f"> region.lo = {format_value(reg['lo'])}")
+            _prepare_region(col, key, st)
             if kind == "freeze" and "material" in st and st["material"] not in ctx.materials:
                 _unknown_material(ctx, f"{key}.material", st["material"])
+        elif kind == "mark":
+            _prepare_region(col, key, st)
+            if "alternate_material" in st and st["alternate_material"] not in ctx.materials:
+                _unknown_material(ctx, f"{key}.alternate_material", st["alternate_material"])
     for name, (i, g) in groups.items():
         if g.get("stage") == "prepare" and name not in used:
             col.add(f"insert[{i}].stage", f'= "prepare": no [[prepare]] insert step places group "{name}"; add '

@@ -341,6 +341,15 @@ void DemSolver::change_particles(ParticleChange c) {
   if (!c.remove.empty() && static_cast<int>(c.remove.size()) != n)
     throw core::Error("DemSolver::change_particles: remove has " + std::to_string(c.remove.size()) +
                       " entries for " + std::to_string(n) + " owned particles");
+  if (!c.radii.empty() && static_cast<int>(c.radii.size()) != n)
+    throw core::Error("DemSolver::change_particles: radii has " + std::to_string(c.radii.size()) +
+                      " entries for " + std::to_string(n) + " owned particles");
+  if (!c.tags.empty() && static_cast<int>(c.tags.size()) != n)
+    throw core::Error("DemSolver::change_particles: tags has " + std::to_string(c.tags.size()) +
+                      " entries for " + std::to_string(n) + " owned particles");
+  for (std::size_t i = 0; i < c.radii.size(); ++i)
+    if (!(c.radii[i] > 0.0) || !std::isfinite(c.radii[i]))
+      throw InputError("particles[id=" + std::to_string(p_.id[i]) + "].radius", to_str(c.radii[i]), "> 0", "m");
   if (c.added.n_ghost() != 0) throw core::Error("DemSolver::change_particles: added particles hold ghosts");
   if (ready_) {
     save_histories();  // slots of the owned particles, indexed like p_
@@ -349,18 +358,23 @@ void DemSolver::change_particles(ParticleChange c) {
   }
   p_.clear_ghosts();
   for (std::size_t i = 0; i < c.flags.size(); ++i) p_.flags[i] = c.flags[i];
-  for (std::size_t i = 0; i < c.types.size(); ++i) {
-    if (p_.type[i] == c.types[i]) continue;
-    const double rho = cfg_.materials.type(c.types[i]).density;
-    const double r = p_.radius[i];
-    p_.type[i] = c.types[i];
+  for (std::size_t i = 0; i < c.tags.size(); ++i) p_.tag[i] = c.tags[i];
+  const std::size_t n_shape = std::max(c.types.size(), c.radii.size());
+  for (std::size_t i = 0; i < n_shape; ++i) {
+    const int t = c.types.empty() ? p_.type[i] : c.types[i];
+    const double r = c.radii.empty() ? p_.radius[i] : c.radii[i];
+    if (t == p_.type[i] && r == p_.radius[i]) continue;
+    const double rho = cfg_.materials.type(t).density;
+    p_.type[i] = t;
+    p_.radius[i] = r;
     p_.mass[i] = rho * (4.0 / 3.0) * kPi * r * r * r;  // as sim::Simulation::insert
   }
   if (!c.remove.empty()) remove_owned(c.remove);
   const int K = cfg_.history_slots;
   const ParticleStore& a = c.added;
   for (int k = 0; k < a.n_local; ++k) {
-    p_.add(a.id[k], a.type[k], a.radius[k], a.mass[k], a.x[k], a.v[k], a.omega[k], a.flags[k]);
+    p_.add(a.id[k], a.type[k], a.radius[k], a.mass[k], a.x[k], a.v[k], a.omega[k], a.flags[k],
+           a.tag.empty() ? 0 : a.tag[k]);
     p_.f_ext.back() = a.f_ext[k];
   }
   ++p_.generation;
@@ -371,6 +385,8 @@ void DemSolver::change_particles(ParticleChange c) {
   slot_xi_.resize(std::size_t(p_.n_local) * K);
   slot_M_.resize(std::size_t(p_.n_local) * K);
   for (int i = p_.n_local - a.n_local; i < p_.n_local; ++i) check_particle(i);
+  if (!c.radii.empty())
+    for (int i = 0; i < p_.n_local - a.n_local; ++i) check_particle(i);
   check_time_step();
   relayout();
   compute_forces(false);  // as in setup(): forces of the new state, no history update (§1.5 step 2)
@@ -500,7 +516,7 @@ void DemSolver::check_health() const {
 }
 
 namespace {
-constexpr std::uint64_t kStateMagic = 0x47464445'4d000003ULL;  // "GFDEM" v3 (v2: touching pairs; v3: removed count, wall motion)
+constexpr std::uint64_t kStateMagic = 0x47464445'4d000004ULL;  // "GFDEM" v4 (v2: touching pairs; v3: removed count, wall motion; v4: tags)
 }
 
 void DemSolver::save_state(core::ByteWriter& w) const {
@@ -519,7 +535,7 @@ void DemSolver::save_state(core::ByteWriter& w) const {
   w.put<std::int32_t>(p_.n_local);
   w.put_vector(p_.id); w.put_vector(p_.type); w.put_vector(p_.flags); w.put_vector(p_.radius);
   w.put_vector(p_.mass); w.put_vector(p_.x); w.put_vector(p_.v); w.put_vector(p_.omega);
-  w.put_vector(p_.f); w.put_vector(p_.torque); w.put_vector(p_.f_ext);
+  w.put_vector(p_.f); w.put_vector(p_.torque); w.put_vector(p_.f_ext); w.put_vector(p_.tag);
   w.put_vector(pairs_);
   w.put_vector(pair_ij_);
   w.put_vector(pair_tp_);
@@ -560,7 +576,7 @@ void DemSolver::load_state(core::ByteReader& r) {
   p_.id = r.get_vector<std::int64_t>(); p_.type = r.get_vector<int>(); p_.flags = r.get_vector<std::uint8_t>();
   p_.radius = r.get_vector<double>(); p_.mass = r.get_vector<double>(); p_.x = r.get_vector<Vec3>();
   p_.v = r.get_vector<Vec3>(); p_.omega = r.get_vector<Vec3>(); p_.f = r.get_vector<Vec3>();
-  p_.torque = r.get_vector<Vec3>(); p_.f_ext = r.get_vector<Vec3>();
+  p_.torque = r.get_vector<Vec3>(); p_.f_ext = r.get_vector<Vec3>(); p_.tag = r.get_vector<std::int32_t>();
   ++p_.generation;
   pairs_ = r.get_vector<Pair>();
   pair_ij_ = r.get_vector<PairIJ>();

@@ -140,10 +140,15 @@ class DemSolver {
   // holds it after migration). After setup() the touching pairs that remain keep their histories, the lists
   // are rebuilt and the forces re-evaluated without history update, as in setup(); the time step is
   // re-checked for the new particles. Packing preparation: insert, delete, freeze (case-column-collapse §4).
-  // `types` (size n_local, or empty) changes materials; the mass follows the new density.
+  // `types` (size n_local, or empty) changes materials; the mass follows the new density. `radii` (size
+  // n_local, or empty; [m], > 0) changes sizes, the mass following the volume (the dissertation's marker
+  // layers of the slow case, case-column-collapse §4 step 8); `tags` (size n_local, or empty) sets the
+  // user labels (ParticleStore::tag), which have no effect on the physics.
   struct ParticleChange {
     std::vector<int> types;
     std::vector<std::uint8_t> flags;
+    std::vector<double> radii;
+    std::vector<std::int32_t> tags;
     std::vector<char> remove;
     ParticleStore added;
   };

@@ -31,6 +31,7 @@ struct ParticleStore {
   std::vector<core::Vec3> f;         // force [N]
   std::vector<core::Vec3> torque;    // torque [N m]
   std::vector<core::Vec3> f_ext;     // force held from outside (fluid) over a coupling interval [N]
+  std::vector<std::int32_t> tag;     // user label, no effect on the physics (marker layers, groups) [-]
 
   int n_local = 0;
   std::uint64_t generation = 0;
@@ -41,7 +42,7 @@ struct ParticleStore {
   void reserve(int n);
   // Append an owned particle (must be called with no ghosts present).
   int add(std::int64_t gid, int type, double radius, double mass, const core::Vec3& x, const core::Vec3& v,
-          const core::Vec3& omega, std::uint8_t flags = 0);
+          const core::Vec3& omega, std::uint8_t flags = 0, std::int32_t tag = 0);
   void clear_ghosts();
   // Append a ghost copy of entry i shifted by s.
   int add_ghost_from(int i, const core::Vec3& s);

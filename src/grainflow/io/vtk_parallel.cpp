@@ -50,6 +50,7 @@ std::vector<DataArray> particle_arrays(const dem::ParticleStore& s) {
   static_assert(sizeof(int) == sizeof(std::int32_t));
   return {DataArray::i64("id", s.id.data(), n),
           DataArray::i32("type", reinterpret_cast<const std::int32_t*>(s.type.data()), n),
+          DataArray::i32("tag", s.tag.data(), n),
           DataArray::f64("radius", s.radius.data(), n),
           DataArray::f64("mass", s.mass.data(), n),
           DataArray::f64("v", reinterpret_cast<const double*>(s.v.data()), n, 3),

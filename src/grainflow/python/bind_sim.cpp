@@ -237,9 +237,11 @@ void bind_sim(nb::module_& m) {
              nb::ndarray<const double, nb::shape<-1, 3>, nb::c_contig> x,
              nb::ndarray<const double, nb::shape<-1, 3>, nb::c_contig> v,
              nb::ndarray<const double, nb::shape<-1, 3>, nb::c_contig> omega,
-             nb::ndarray<const std::uint8_t, nb::shape<-1>, nb::c_contig> flags, const std::string& key) {
+             nb::ndarray<const std::uint8_t, nb::shape<-1>, nb::c_contig> flags, const std::string& key,
+             std::optional<nb::ndarray<const std::int32_t, nb::shape<-1>, nb::c_contig>> tags) {
             const size_t n = ids.shape(0);
             sim::InsertBatch b;
+            if (tags) b.tag.assign(tags->data(), tags->data() + tags->shape(0));
             b.id.assign(ids.data(), ids.data() + n);
             b.type.assign(types.data(), types.data() + types.shape(0));
             b.radius.assign(radius.data(), radius.data() + radius.shape(0));
@@ -255,27 +257,34 @@ void bind_sim(nb::module_& m) {
             return s.insert(b, key);
           },
           nb::arg("ids"), nb::arg("types"), nb::arg("radius"), nb::arg("x"), nb::arg("v"), nb::arg("omega"),
-          nb::arg("flags"), nb::arg("key") = "insert")
+          nb::arg("flags"), nb::arg("key") = "insert", nb::arg("tags").none() = nb::none())
       .def("next_free_id", &sim::Simulation::next_free_id)
       .def(
           "change_particles",
           [](sim::Simulation& s, std::optional<nb::ndarray<const int, nb::shape<-1>, nb::c_contig>> types,
              std::optional<nb::ndarray<const std::uint8_t, nb::shape<-1>, nb::c_contig>> flags,
-             std::optional<nb::ndarray<const bool, nb::shape<-1>, nb::c_contig>> remove) {
+             std::optional<nb::ndarray<const bool, nb::shape<-1>, nb::c_contig>> remove,
+             std::optional<nb::ndarray<const double, nb::shape<-1>, nb::c_contig>> radii,
+             std::optional<nb::ndarray<const std::int32_t, nb::shape<-1>, nb::c_contig>> tags) {
             std::vector<int> t;
             std::vector<std::uint8_t> f;
             std::vector<char> r;
+            std::vector<double> rad;
+            std::vector<std::int32_t> tg;
+            if (radii) rad.assign(radii->data(), radii->data() + radii->shape(0));
+            if (tags) tg.assign(tags->data(), tags->data() + tags->shape(0));
             if (types) t.assign(types->data(), types->data() + types->shape(0));
             if (flags) f.assign(flags->data(), flags->data() + flags->shape(0));
             if (remove) {
               r.resize(remove->shape(0));
               for (size_t i = 0; i < r.size(); ++i) r[i] = remove->data()[i] ? 1 : 0;
             }
-            s.change_particles(t, f, r);
+            s.change_particles(t, f, r, rad, tg);
           },
           nb::arg("types").none(), nb::arg("flags").none(), nb::arg("remove").none(),
-          "New material types and flags of the owned particles, then removal of owned particles (collective; "
-          "between steps).")
+          nb::arg("radii").none() = nb::none(), nb::arg("tags").none() = nb::none(),
+          "New material types, flags, radii [m] and tags of the owned particles, then removal of owned particles "
+          "(collective; between steps).")
       .def("reset_clock", &sim::Simulation::reset_clock, "Set t = 0 (end of a packing preparation).")
       .def_prop_rw(
           "wall_motion", [](const sim::Simulation& s) { return s.dem().wall_motion(); },
@@ -285,12 +294,13 @@ void bind_sim(nb::module_& m) {
       .def(
           "gather_spheres",
           [](const sim::Simulation& s) {
-            // x, y, z, r, type, flags of all owned particles of all ranks, in rank order (collective).
-            constexpr int kW = 6;
+            // x, y, z, r, type, flags, tag, id of all owned particles of all ranks, in rank order (collective).
+            constexpr int kW = 8;
             const auto& p = s.dem().particles();
             std::vector<char> mine(static_cast<size_t>(p.n_local) * kW * sizeof(double));
             for (int i = 0; i < p.n_local; ++i) {
-              const double q[kW] = {p.x[i].x, p.x[i].y, p.x[i].z, p.radius[i], double(p.type[i]), double(p.flags[i])};
+              const double q[kW] = {p.x[i].x, p.x[i].y, p.x[i].z, p.radius[i], double(p.type[i]), double(p.flags[i]),
+                                    double(p.tag[i]), double(p.id[i])};  // ids < 2^53: exact
               std::memcpy(mine.data() + static_cast<size_t>(i) * sizeof q, q, sizeof q);
             }
             const std::vector<std::vector<char>> send(s.comm().size(), mine);
@@ -304,7 +314,7 @@ void bind_sim(nb::module_& m) {
             }
             return all;
           },
-          "x, y, z, r, type, flags of every particle on every rank, flat (6 per particle), in rank order "
+          "x, y, z, r, type, flags, tag, id of every particle on every rank, flat (8 per particle), in rank order "
           "(collective).")
       .def("setup", &sim::Simulation::setup)
       .def("advance", &sim::Simulation::advance, nb::arg("n_steps"), nb::call_guard<nb::gil_scoped_release>())
@@ -377,6 +387,7 @@ void bind_sim(nb::module_& m) {
         if (name == "id") return nb::cast(view_scalar(self, p.id, n));
         if (name == "type") return nb::cast(view_scalar(self, p.type, n));
         if (name == "flags") return nb::cast(view_scalar(self, p.flags, n));
+        if (name == "tag") return nb::cast(view_scalar(self, p.tag, n));
         throw nb::key_error(("no particle array named '" + name + "'").c_str());
       });
 }

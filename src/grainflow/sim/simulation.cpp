@@ -59,7 +59,7 @@ std::int64_t Simulation::insert(const InsertBatch& b, const std::string& key) {
   if (set_up_ && fluid_) throw core::Error("Simulation::insert after setup() of a coupled run is not supported yet");
   const std::size_t n = b.id.size();
   if (b.type.size() != n || b.radius.size() != n || b.x.size() != n || b.v.size() != n || b.omega.size() != n ||
-      b.flags.size() != n)
+      b.flags.size() != n || (!b.tag.empty() && b.tag.size() != n))
     throw core::Error("Simulation::insert: arrays of different lengths");
   const auto& mats = dem_->config().materials;
   const core::Vec3 lo = decomp_->grid().lo(), hi = decomp_->grid().hi();
@@ -88,7 +88,7 @@ std::int64_t Simulation::insert(const InsertBatch& b, const std::string& key) {
     if (decomp_->rank_of_point(x) != comm_.rank()) continue;
     const double rho = mats.type(b.type[k]).density;
     const double mass = rho * (4.0 / 3.0) * M_PI * b.radius[k] * b.radius[k] * b.radius[k];
-    p.add(b.id[k], b.type[k], b.radius[k], mass, x, b.v[k], b.omega[k], b.flags[k]);
+    p.add(b.id[k], b.type[k], b.radius[k], mass, x, b.v[k], b.omega[k], b.flags[k], b.tag.empty() ? 0 : b.tag[k]);
     ++added;
   }
   if (set_up_) dem_->change_particles(std::move(change));
@@ -96,12 +96,15 @@ std::int64_t Simulation::insert(const InsertBatch& b, const std::string& key) {
 }
 
 void Simulation::change_particles(const std::vector<int>& types, const std::vector<std::uint8_t>& flags,
-                                  const std::vector<char>& remove) {
+                                  const std::vector<char>& remove, const std::vector<double>& radii,
+                                  const std::vector<std::int32_t>& tags) {
   if (set_up_ && fluid_) throw core::Error("Simulation::change_particles in a coupled run is not supported yet");
   dem::DemSolver::ParticleChange change;
   change.types = types;
   change.flags = flags;
   change.remove = remove;
+  change.radii = radii;
+  change.tags = tags;
   dem_->change_particles(std::move(change));
 }
 

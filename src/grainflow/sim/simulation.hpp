@@ -39,6 +39,7 @@ struct InsertBatch {
   std::vector<double> radius;         // [m]
   std::vector<core::Vec3> x, v, omega;  // [m], [m/s], [1/s]
   std::vector<std::uint8_t> flags;    // dem::ParticleFlags
+  std::vector<std::int32_t> tag;      // user labels (dem::ParticleStore::tag); empty: all 0
 };
 
 // The fluid of a coupled run: the VANS solver's and the coupler's settings.
@@ -65,11 +66,12 @@ class Simulation {
   // Returns the number of particles added on all ranks.
   std::int64_t insert(const InsertBatch& batch, const std::string& key = "insert");
   std::int64_t next_free_id() const;  // 1 + the largest global id in use (global)
-  // Between steps, DEM-only runs (call on every rank): new material types and flags of the owned particles
-  // (size n_local or empty), then removal of owned particles (size n_local or empty). See
-  // dem::DemSolver::change_particles.
+  // Between steps, DEM-only runs (call on every rank): new material types, flags, radii [m] and tags of the
+  // owned particles (each of size n_local or empty), then removal of owned particles (size n_local or
+  // empty). See dem::DemSolver::change_particles.
   void change_particles(const std::vector<int>& types, const std::vector<std::uint8_t>& flags,
-                        const std::vector<char>& remove);
+                        const std::vector<char>& remove, const std::vector<double>& radii = {},
+                        const std::vector<std::int32_t>& tags = {});
   // Set the clock to t = 0 (end of a packing preparation), DEM-only runs.
   void reset_clock();
 

@@ -5,6 +5,7 @@
 
 #include <cstdio>
 
+#include "grainflow/core/bytes.hpp"
 #include "grainflow/core/error.hpp"
 #include "dem_test_util.hpp"
 
@@ -180,6 +181,72 @@ TEST(DemChange, WallMotionOffAndClockReset) {
 
 // Bad insertions after setup: outside the domain, and a particle so small
 // that the time step exceeds its bound (spec physics §1.8).
+// Tags are labels: set on every particle between steps, they follow their
+// particles through sorting, list rebuilds (2 blocks) and a checkpoint, and
+// the motion is bitwise that of the run whose change sets no tags.
+TEST(DemChange, TagsFollowTheirParticlesAndChangeNothing) {
+  TwoPiles a, b;
+  a.s.run(300);
+  b.s.run(300);
+  DemSolver::ParticleChange tagged, plain;
+  const ParticleStore& pa = a.s.particles();
+  for (int i = 0; i < pa.n_local; ++i) tagged.tags.push_back(static_cast<std::int32_t>(pa.id[i] % 7 - 2));
+  a.s.change_particles(tagged);
+  b.s.change_particles(plain);
+  for (int k = 0; k < 3; ++k) {  // forced rebuilds: migration between the blocks, sorting, new lists
+    a.s.run(500);
+    b.s.run(500);
+    a.s.request_rebuild();
+    b.s.request_rebuild();
+  }
+  a.s.run(10);
+  b.s.run(10);
+  core::ByteWriter w;
+  a.s.save_state(w);
+  TwoPiles c;
+  std::vector<char> buf = w.take();
+  core::ByteReader r(buf);
+  c.s.load_state(r);
+  EXPECT_TRUE(r.done());
+  const Snapshot sa = snapshot(a.s.particles()), sb = snapshot(b.s.particles());
+  ASSERT_EQ(sa.id, sb.id);
+  for (std::size_t i = 0; i < sa.id.size(); ++i) EXPECT_EQ(sa.x[i], sb.x[i]) << "particle " << sa.id[i];
+  for (const DemSolver* s : {&a.s, &c.s}) {
+    const ParticleStore& p = s->particles();
+    for (int i = 0; i < p.n_local; ++i) EXPECT_EQ(p.tag[i], p.id[i] % 7 - 2) << "particle " << p.id[i];
+  }
+  for (int i = 0; i < b.s.particles().n_local; ++i) EXPECT_EQ(b.s.particles().tag[i], 0);
+}
+
+// A radius change (the dissertation's marker layers of the slow case): the
+// mass follows the volume at the material's density, and a sphere grown in
+// flight comes to rest on the floor at its new radius (Hertz overlap under its
+// weight, δ = (3 m g / (4 E* √r))^{2/3} < 1e-7 m here, far below the 2 %
+// tolerance of r). A size below the time-step bound is refused as for a new
+// particle, a negative one as bad input.
+TEST(DemChange, RadiusChangeResizesAndReseats) {
+  parallel::Decomposition d;
+  parallel::Comm comm;
+  DemSolver s(pile_config(0.2), d, comm);
+  s.add_plane_wall({0, 0, 0}, {0, 0, 1}, 1);
+  s.particles().add(0, 0, kR, sphere_mass(kR), {0, 0, 3 * kR}, {}, {});
+  s.setup();
+  DemSolver::ParticleChange grow;
+  grow.radii = {1.2 * kR};
+  s.change_particles(grow);
+  EXPECT_EQ(s.particles().radius[0], 1.2 * kR);
+  EXPECT_DOUBLE_EQ(s.particles().mass[0], sphere_mass(1.2 * kR));
+  s.run(80000);
+  EXPECT_NEAR(s.particles().x[0].z, 1.2 * kR, 0.02 * kR);
+  EXPECT_LT(std::abs(s.particles().v[0].z), 1e-3);
+  DemSolver::ParticleChange tiny;
+  tiny.radii = {1e-5};
+  EXPECT_THROW(s.change_particles(tiny), core::InputError);
+  DemSolver::ParticleChange bad;
+  bad.radii = {-1.0};
+  EXPECT_THROW(s.change_particles(bad), core::InputError);
+}
+
 TEST(DemChange, BadInsertionsAreInputErrors) {
   parallel::Decomposition d = make_decomp({0, 0, 0}, {0.02, 0.02, 0.02}, {false, false, false}, {1, 1, 1});
   parallel::Comm comm;

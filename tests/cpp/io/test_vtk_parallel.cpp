@@ -22,7 +22,7 @@ TEST(VtkParallel, ParticleStoreOwnedOnly) {
   dem::ParticleStore s;
   for (int i = 0; i < 4; ++i)
     s.add(100 + i, i % 2, 1e-3 * (i + 1), 2e-6 * (i + 1), {0.1 * i, 0.2, 1.0 / 3.0}, {1.0 * i, -1.0, 0.0},
-          {0.0, 0.0, 5.0 * i});
+          {0.0, 0.0, 5.0 * i}, 0, 7 * i - 3);
   s.add_ghost_from(0, {1.0, 0.0, 0.0});  // a periodic image: not output
   ASSERT_EQ(s.size(), 5);
   const parallel::Comm self(MPI_COMM_SELF);
@@ -32,6 +32,7 @@ TEST(VtkParallel, ParticleStoreOwnedOnly) {
   EXPECT_EQ(tags(p.xml, "Piece")[0].attr.at("NumberOfPoints"), "4");
   EXPECT_EQ(p.values<std::int64_t>("id"), (std::vector<std::int64_t>{100, 101, 102, 103}));
   EXPECT_EQ(p.values<std::int32_t>("type"), (std::vector<std::int32_t>{0, 1, 0, 1}));
+  EXPECT_EQ(p.values<std::int32_t>("tag"), (std::vector<std::int32_t>{-3, 4, 11, 18}));
   EXPECT_TRUE(same_bits(p.values<double>("radius"), std::vector<double>(s.radius.begin(), s.radius.begin() + 4)));
   const auto x = p.values<double>("Points");
   ASSERT_EQ(x.size(), 12u);
@@ -40,7 +41,7 @@ TEST(VtkParallel, ParticleStoreOwnedOnly) {
   EXPECT_EQ(p.values<double>("omega")[11], 15.0);
   const VtkFile m(master);
   EXPECT_EQ(tags(m.xml, "Piece").size(), 1u);
-  EXPECT_EQ(tags(m.xml, "PDataArray").size(), 8u);  // 7 arrays + Points
+  EXPECT_EQ(tags(m.xml, "PDataArray").size(), 9u);  // 8 arrays + Points
   EXPECT_EQ(dir.tmp_files(), 0);
 }
 

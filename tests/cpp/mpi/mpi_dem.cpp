@@ -34,7 +34,8 @@ void add_walls_and_particles(DemSolver& s, const parallel::Decomposition& d, int
   const auto& p = all.particles();
   for (int i = 0; i < p.n_local; ++i)
     if (d.rank_of_point(p.x[i]) == rank)
-      s.particles().add(p.id[i], p.type[i], p.radius[i], p.mass[i], p.x[i], p.v[i], p.omega[i]);
+      s.particles().add(p.id[i], p.type[i], p.radius[i], p.mass[i], p.x[i], p.v[i], p.omega[i], 0,
+                        static_cast<std::int32_t>(3 * p.id[i] + 1));  // a tag that follows the particle
 }
 
 TEST(MpiDem, TwoRanksAgreeWithOneRank) {
@@ -70,6 +71,9 @@ TEST(MpiDem, TwoRanksAgreeWithOneRank) {
     dv = std::max(dv, norm(mine.v[i] - ref.v[r]));
     dw = std::max(dw, norm(mine.w[i] - ref.w[r]));
   }
+  // Tags travel with their particles through migration across the cut and the periodic side.
+  const ParticleStore& pd = dist.particles();
+  for (int i = 0; i < pd.n_local; ++i) EXPECT_EQ(pd.tag[i], 3 * pd.id[i] + 1) << "particle " << pd.id[i];
   dx = world.max(dx);
   dv = world.max(dv);
   dw = world.max(dw);
