@@ -20,6 +20,7 @@ import numpy as np
 
 from grainflow.analysis import scaling
 from grainflow.analysis.collapse_run import ASPECT_RATIO, analyse_collapse, nearest_frames
+from grainflow.analysis.particles_io import read_frame, read_pvd
 
 __all__ = ["MEASURED", "write_collapse_report"]
 
@@ -223,6 +224,13 @@ def write_collapse_report(run_dir, *, case=None, measured: str = "3mm_fast", tim
     ax.grid(alpha=0.3)
     contacts_png = _save(fig, out / "contacts.png")
 
+    # marker layers (a [[prepare]] kind = "mark" step, spec §4 step 8): the particles of the profile times
+    # in the x–z plane, coloured by layer parity; only where the run carries tags
+    plots = [prof_png, tip_png, energy_png, contacts_png]
+    markers_png = _marker_plot(plt, run_dir, an, picks, tplus, out)
+    if markers_png is not None:
+        plots.append(markers_png)
+
     # markdown
     L = [f"# Column-collapse report: {run_dir.name}", ""]
     if not an.finished:
@@ -305,6 +313,42 @@ def write_collapse_report(run_dir, *, case=None, measured: str = "3mm_fast", tim
         L += ["", "Rejected tip samples:", ""] + [f"- {s}" for s in an.tip_log]
     L += ["", "![profiles](profiles.png)", "", "![tip](tip.png)", "", "![energy](energy.png)", "",
           "![contacts](contacts.png)", ""]
+    if markers_png is not None:
+        L += ["Marker layers (particle tags of the `[[prepare]] kind = \"mark\"` step; the dissertation's "
+              "initial markers are fully lost at 2.2 t_c in its fast 3 mm runs, 0.3 s in the tests):", "",
+              "![markers](markers.png)", ""]
     md = out / "collapse.md"
     md.write_text("\n".join(L))
-    return {"markdown": md, "plots": [prof_png, tip_png, energy_png, contacts_png], "analysis": an}
+    return {"markdown": md, "plots": plots, "analysis": an}
+
+
+def _marker_plot(plt, run_dir: Path, an, picks, tplus, out: Path) -> Path | None:
+    """x–z scatter of the particles at the profile times, odd/even marker layers in two colours, untagged
+    particles (the fixed layer) grey; None when no particle carries a tag."""
+    series = read_pvd(run_dir / "particles.pvd")
+    times = np.array([t for t, _ in series])
+    frames = []
+    for k in picks[:1] + picks[1:-1][:3] + picks[-1:]:
+        j = int(np.argmin(np.abs(times - an.frames_t[k])))
+        frames.append((k, read_frame(series[j][1], times[j])))
+    if not any(np.any(fr.tag != 0) for _, fr in frames):
+        return None
+    geo = an.geometry
+    z_top = 1.05 * max(float(np.max(fr.x[:, 2] + fr.radius)) for _, fr in frames if len(fr))
+    panel_h = min(7.0 * z_top / geo.length, 3.0) + 0.3  # equal aspect; tall columns get narrower panels
+    fig, axes = plt.subplots(len(frames), 1, figsize=(7, panel_h * len(frames) + 0.8), sharex=True, squeeze=False)
+    for ax, (k, fr) in zip(axes[:, 0], frames):
+        tagged = fr.tag != 0
+        s = max(0.5, 4000.0 / max(len(fr), 1))
+        ax.scatter(fr.x[~tagged, 0] * 100, fr.x[~tagged, 2] * 100, s=s, c="0.75", lw=0)
+        for par, col in ((1, "C0"), (0, "C3")):
+            m = tagged & (fr.tag % 2 == par)
+            ax.scatter(fr.x[m, 0] * 100, fr.x[m, 2] * 100, s=s, c=col, lw=0)
+        ax.set_xlim(0, geo.length * 100)
+        ax.set_ylim(0, z_top * 100)
+        ax.set_aspect("equal")
+        ax.set_ylabel("z [cm]")
+        ax.text(0.99, 0.9, f"t⁺ = {tplus[k]:.2f}", transform=ax.transAxes, ha="right", va="top", fontsize=8)
+    axes[-1, 0].set_xlabel("x [cm]")
+    axes[0, 0].set_title("marker layers (odd / even tags; grey: untagged)", fontsize=9)
+    return _save(fig, out / "markers.png")

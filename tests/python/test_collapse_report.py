@@ -26,9 +26,11 @@ from grainflow.collapse_report import write_collapse_report  # noqa: E402
 SMALL = ROOT / "cases" / "collapse_fast_3mm_small" / "case.toml"
 
 
-def _short_case(t_gate: float, end: float):
+def _short_case(t_gate: float, end: float, markers: bool = False):
     with open(SMALL, "rb") as f:
         data = tomllib.load(f)
+    if markers:  # marker layers of 1 cm (tags only: the run is otherwise the same)
+        data["prepare"] = [{"kind": "mark", "layer_thickness": 0.01}]
     data["simulation"]["end_time"] = end
     data["simulation"]["progress"] = False
     gate = next(w for w in data["walls"] if w["name"] == "gate")
@@ -66,10 +68,11 @@ def _check_common(out: Path, rep: dict):
 def test_collapse_report_on_a_short_run(tmp_path):
     from grainflow.simulation import run
 
-    case = _short_case(t_gate=0.02, end=0.1)
+    case = _short_case(t_gate=0.02, end=0.1, markers=True)
     res = run(case, out=tmp_path / "run", progress=False)
     rep = write_collapse_report(res.out, measured="auto")
     an = _check_common(res.out, rep)
+    assert rep["plots"][-1].name == "markers.png" and "![markers](markers.png)" in rep["markdown"].read_text()
     assert an.geometry.kind == "fast" and an.geometry.gate_start == pytest.approx(0.02)
     assert len(an.frames_t) == 9  # frames at 0.02 ... 0.10 s
     assert "stopped" not in rep["markdown"].read_text()  # the run reached its (shortened) end time
@@ -108,6 +111,7 @@ def test_collapse_report_slow_path_on_a_short_run(tmp_path):
     rep = write_collapse_report(res.out, measured="auto")
     an = _check_common(res.out, rep)
     assert an.geometry.kind == "slow"
+    assert not any(p.name == "markers.png" for p in rep["plots"])  # no tags, no marker plot
     md = rep["markdown"].read_text()
     assert "`3mm_slow`" in md and "| top slope angle |" in md and "| foot slope angle |" in md
     assert "Scaling laws" not in md  # the planar scaling laws are for the fast collapse
