@@ -279,6 +279,14 @@ until_ke = 1e-8
 min_time = 0.01
 max_time = 5.0
 
+[[prepare]]
+# Marker layers (§4 step 8): the mobile spheres get the tags 1, 2, ... of 2 cm layers above the layer cut
+# (labels only, no effect on the physics; `grainflow report collapse` draws them). The dissertation's marker
+# packing C: add alternate_material = "<a copy of glass>" (fast) or alternate_diameter_increase = 2e-7 (slow).
+kind = "mark"
+layer_thickness = 0.02
+z0 = {f(d)}
+
 '''
 
 
@@ -340,8 +348,10 @@ def readme(name: str, running: str | None = None, results: str | None = None) ->
         "first filling occupies the lower part of the same region; the same count does not fit at ≤ 0.3 |",
         "| 6. trim \"H₀ above the fixed layer\" | layer top = cut height 1.0 d | the settled layer's top varies "
         "by sphere; the analysis reports the measured z_L and column height |",
-        "| 8. five seeds, marker packing C | one packing per seed (`simulation.seed`) | run other seeds by changing "
-        "the seed; marker layers (a per-particle tag) are not implemented |",
+        "| 8. five seeds, marker packing C | one packing per seed (`simulation.seed`); every packing carries "
+        "marker tags of 2 cm layers | run other seeds by changing the seed; tags mark the layers without changing "
+        "the packing (the spec's wish); for the dissertation's packing C add `alternate_material` (fast) or "
+        "`alternate_diameter_increase = 2e-7` (slow) to the `mark` step |",
         "", "## Running", "```",
         f"grainflow run cases/{name}/case.toml --out out/{name}", "```",
     ]
@@ -351,7 +361,7 @@ def readme(name: str, running: str | None = None, results: str | None = None) ->
         "`mpiexec -n 4 grainflow run ...` (`domain.blocks`).")]
     lines += ["", "## Post-processing",
               "`grainflow report collapse OUT` writes `OUT/report_collapse/`: profiles, tip position over t/t_c, "
-              "kinetic energy, contacts (PNG) and `collapse.md` with the run beside the tests and the dissertation's "
+              "kinetic energy, contacts, marker layers (PNG) and `collapse.md` with the run beside the tests and the dissertation's "
               f"DEM, the scaling laws and the packing ({spec_pack}: n ≈ 0.40). Procedures: `docs/collapse.md`.",
               "", "## Results", results or "No run of this case yet (see Running)."]
     return "\n".join(lines) + "\n"

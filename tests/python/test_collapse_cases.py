@@ -111,7 +111,7 @@ def _check_procedure(name, case, gate):
         assert np.allclose(n / np.linalg.norm(n), [-1, 0, 0])
     steps = case["prepare"]
     assert [s["kind"] for s in steps] == ["insert", "insert", "settle", "delete", "freeze", "insert", "settle",
-                                          "insert", "settle", "delete", "settle"]
+                                          "insert", "settle", "delete", "settle", "mark"]
     groups = {g["name"]: g for g in case["insert"]}
     assert all(g["stage"] == "prepare" and g["material"] == "glass" and g["radius"] == pytest.approx(d / 2)
                for g in groups.values())
@@ -134,6 +134,9 @@ def _check_procedure(name, case, gate):
     assert steps[9]["above"] == pytest.approx(want)
     for k in (2, 6, 8, 10):
         assert steps[k]["until_ke"] == 1e-8
+    # §4 step 8: marker layers of 2 cm from the layer cut, tags only (the packing itself is not changed).
+    assert steps[11]["layer_thickness"] == 0.02 and steps[11]["z0"] == pytest.approx(d)
+    assert "alternate_material" not in steps[11] and "alternate_diameter_increase" not in steps[11]
 
 
 FILE_LAYER_CASES = [n for n in CASES if (ROOT / "cases" / n / "fixed_layer.csv").exists()]
