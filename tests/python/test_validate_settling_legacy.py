@@ -88,7 +88,7 @@ def test_trends_on_the_printed_tables():
     assert failing == {"drag = weight", "model ordering (0.1 mm)", "Table 5.5 vs law"}, verdict
     assert "-2.1" in verdict["drag = weight"]["detail"]  # 2.7143e-3 / 2.7737e-3 − 1 = −2.14 %
     assert "+2.4" in verdict["Table 5.5 vs law"]["detail"] and "3 mm" in verdict["Table 5.5 vs law"]["detail"]
-    for name in ("origin+smoothed near law", "centre higher at ratio 3 (1 mm)", "centre excess decreases with "
+    for name in ("origin near law", "smoothed near law", "centre higher at ratio 3 (1 mm)", "centre excess decreases with "
                  "ratio (3 mm)", "model ordering (3 mm)", "model ordering (0.5 mm)", "model ordering (1 mm)"):
         assert verdict[name]["ok"], verdict[name]
     # a perturbed copy: centre no smoothing at ratio 3 equal to origin -> that trend must fail
@@ -128,13 +128,41 @@ def test_one_legacy_run_drag_equals_weight(tmp_path):
     assert res["legacy_report"].read_text().count("| 30 | origin (corner) | no | 3 |") == 1
 
 
+@pytest.fixture(scope="module")
+def legacy_rows(tmp_path_factory):
+    """The default legacy matrix (31 runs, Model B; ~15 min on one loaded core), run once for the slow tests."""
+    return run_matrix(legacy_matrix(), tmp_path_factory.mktemp("legacy"), log=lambda s: None)["rows"]
+
+
+#: Trends of spec §10 that grainflow reproduces (measured 2026-12-15, docs/settling-legacy.md), and those it does
+#: not, because grainflow's drag law sees the α_f that the divided model deposits (0.941 interpolated at the
+#: origin, V_cell/V_p = 3) and the dissertation's runs evidently did not (spec §10 "open question").
+REPRODUCED = ("smoothed near law", "centre higher at ratio 3 (1 mm)", "centre higher at ratio 3 (3 mm)",
+              "centre excess decreases with ratio (1 mm)", "centre excess decreases with ratio (3 mm)",
+              "model ordering (1 mm)", "model ordering (3 mm)", "drag = weight")
+NOT_REPRODUCED = ("origin near law", "Table 5.5 vs law", "model ordering (0.5 mm)")
+
+
 @pytest.mark.slow
-def test_legacy_matrix_trends(tmp_path):
-    """The default legacy matrix (31 runs, Model B; ~15 min on one loaded core) and the §10 trends
-    (criteria and tolerances: grainflow.validate.settling_legacy.legacy_trends)."""
-    res = run_matrix(legacy_matrix(), tmp_path, log=lambda s: None)
-    for r in res["rows"]:
+def test_legacy_matrix_trends(legacy_rows):
+    """Criteria and tolerances: grainflow.validate.settling_legacy.legacy_trends. Every run terminal; the trends
+    of REPRODUCED hold; and every v_s is explained by the law at the α_f and u_z the drag law saw (within 1 %:
+    window means stand in for the fluctuating values; measured ≤ 0.75 %, the centre at ratio 3) — that is the
+    answer grainflow gives to spec §10's open question."""
+    from grainflow.validate.settling_legacy import _explained
+
+    for r in legacy_rows:
         assert r["terminal"], r
-    verdict = {t["trend"]: t for t in legacy_trends(res["rows"])}
-    for name, t in verdict.items():
-        assert t["ok"], t
+        assert float(r["v_sim"]) == pytest.approx(_explained(r), rel=0.01), r
+    verdict = {t["trend"]: t for t in legacy_trends(legacy_rows)}
+    for name in REPRODUCED:
+        assert verdict[name]["ok"], verdict[name]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", NOT_REPRODUCED)
+@pytest.mark.xfail(strict=True, reason="not reproduced: the drag law sees the divided model's α_f (origin, "
+                                       "V_cell/V_p = 3: 0.941), lowering v_s by 2.5-12 % (docs/settling-legacy.md)")
+def test_legacy_trends_not_reproduced(legacy_rows, name):
+    verdict = {t["trend"]: t for t in legacy_trends(legacy_rows)}
+    assert verdict[name]["ok"], verdict[name]

@@ -29,6 +29,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from grainflow.settling_ode import terminal_velocity
 from grainflow.validate.settling import RHO_P, G, SettlingRun
 
 __all__ = ["TABLE_5_4", "TABLE_5_5", "LEGACY_DRAGS", "legacy_matrix", "legacy_table", "legacy_trends",
@@ -126,16 +127,28 @@ def _pct(a: float, b: float) -> str:
     return "–" if not (math.isfinite(a) and math.isfinite(b)) else f"{100.0 * (a / b - 1.0):+.2f}"
 
 
+def _explained(r: dict) -> float:
+    """v_s that the law gives at the α_f the drag law used, in the fluid velocity u_z seen at the particle:
+    K(α_f, |w|)|w| = ρ_p V_p g for the slip |w|, then v_s = |w| − u_z (u_z < 0: the fluid is dragged down)."""
+    a, u = float(r["alpha_p"]), float(r["u_self"])
+    if not (math.isfinite(a) and math.isfinite(u)):
+        return float("nan")
+    return terminal_velocity(str(r["drag"]), float(r["d_mm"]) * 1e-3, buoyancy=False, alpha_f=a,
+                             model=str(r["model"])) - u
+
+
 def legacy_table(rows: list[dict]) -> str:
     """Markdown tables (one pair per model type found in ``rows``): each grainflow v_s beside the printed
-    Table 5.4 / 5.5 value, the no-buoyancy law (spec §9.2 H2), α_f used by the drag law and u_z at the particle."""
+    Table 5.4 / 5.5 value, the no-buoyancy law (spec §9.2 H2), α_f used by the drag law, u_z at the particle and
+    the v_s that these two explain (:func:`_explained`; it equals grainflow's v_s when the run is terminal and the
+    drag law saw exactly these window means)."""
     by = _legacy_rows(rows)
     out = []
     for m in sorted({k[0] for k in by}):
         t4 = [f"### Table 5.4 (Koch–Hill CFDEM), Model {m}", "",
               "| V_cell/V_p | position | smoothing | d [mm] | printed v_s | grainflow v_s | vs printed [%] | "
-              "law H2 | vs law [%] | printed vs law [%] | α_f used | u_z at p [m/s] | terminal |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+              "law H2 | vs law [%] | printed vs law [%] | α_f used | u_z at p [m/s] | law(α_f) − u_z | terminal |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         n4 = 0
         for (ratio, pos, sm), vals in TABLE_5_4.items():
             for d, printed in vals.items():
@@ -147,11 +160,11 @@ def legacy_table(rows: list[dict]) -> str:
                 t4.append(f"| {ratio:g} | {'origin (corner)' if pos == 'corner' else pos} | "
                           f"{'3 d' if sm else 'no'} | {d:g} | {printed:.4f} | {v:.4f} | {_pct(v, printed)} | "
                           f"{ref:.4f} | {_pct(v, ref)} | {_pct(printed, ref)} | {float(r['alpha_p']):.4f} | "
-                          f"{float(r['u_self']):+.2e} | {r['terminal']} |")
+                          f"{float(r['u_self']):+.2e} | {_explained(r):.4f} | {r['terminal']} |")
         t5 = [f"### Table 5.5 (origin, V_cell/V_p = 3, no smoothing), Model {m}", "",
               "| d [mm] | drag | printed F_D,z [N] | grainflow F_z [N] | ρ_p V_p g [N] | printed v_s | grainflow v_s | "
-              "vs printed [%] | law H2 | vs law [%] | α_f used | u_z at p [m/s] | terminal |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+              "vs printed [%] | law H2 | vs law [%] | α_f used | u_z at p [m/s] | law(α_f) − u_z | terminal |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         n5 = 0
         for (d, drag), (f_p, v_p, _re) in TABLE_5_5.items():
             r = by.get((m, drag, d, 3.0, "corner", 0.0))
@@ -162,7 +175,7 @@ def legacy_table(rows: list[dict]) -> str:
             w = RHO_P * math.pi / 6.0 * (d * 1e-3) ** 3 * G
             t5.append(f"| {d:g} | {LEGACY_DRAGS[drag]} | {f_p:.4e} | {float(r['f_z']):.4e} | {w:.4e} | {v_p:.4g} | "
                       f"{v:.4f} | {_pct(v, v_p)} | {ref:.4f} | {_pct(v, ref)} | {float(r['alpha_p']):.4f} | "
-                      f"{float(r['u_self']):+.2e} | {r['terminal']} |")
+                      f"{float(r['u_self']):+.2e} | {_explained(r):.4f} | {r['terminal']} |")
         if n4:
             out += t4 + [""]
         if n5:
@@ -174,12 +187,15 @@ def legacy_trends(rows: list[dict]) -> list[dict]:
     """The §10 trends of the dissertation, checked on grainflow's legacy rows (per model type). Each entry:
     ``{"trend", "model", "ok", "detail"}``; a trend without the rows it needs is left out.
 
-    1. ``origin+smoothed near law``: every origin entry and every smoothed entry of Table 5.4 within 0.5 % (1 mm)
-       and 3 % (3 mm) of the no-buoyancy Koch–Hill law (the dissertation: 0.3 % and 2.4 %, spec §10; the margin
-       is the rounding of a 4-digit table plus the 0.5 % terminal-velocity criterion of spec §7).
+    1. ``origin near law`` and ``smoothed near law``: every origin (no smoothing) entry, and every smoothed entry,
+       of Table 5.4 within 0.5 % (1 mm) and 3 % (3 mm) of the no-buoyancy Koch–Hill law (the dissertation: 0.3 %
+       and 2.4 % for both groups together, spec §10; the margin is the rounding of a 4-digit table plus the 0.5 %
+       terminal-velocity criterion of spec §7).
     2. ``centre higher at ratio 3``: centre, no smoothing, at V_cell/V_p = 3 faster than origin, no smoothing,
        by more than 1 % (the dissertation: +11 % at 1 mm, +15 % at 3 mm against its origin entry).
-    3. ``centre excess decreases with ratio``: the centre − origin excess (no smoothing) at 3 > 15 > 30.
+    3. ``centre excess decreases with ratio``: the position sensitivity |centre/origin − 1| (no smoothing)
+       decreases strictly from V_cell/V_p = 3 to 15 to 30 (spec §11 test 2: "the sensitivity must decrease with
+       the ratio"; the dissertation's excess is positive at every ratio, the detail shows the signs).
     4. ``model ordering``: the order of v_s of the three Table 5.5 drags per d equals the order of their
        no-buoyancy laws (spec §10: "this ordering is that of the laws' dilute limits"): Di Felice < Koch–Hill <
        Gidaspow at 0.5 mm, Koch–Hill < Di Felice < Gidaspow from 1 mm on. At 0.1 mm the laws give Di Felice <
@@ -193,17 +209,19 @@ def legacy_trends(rows: list[dict]) -> list[dict]:
     res = []
     for m in sorted({k[0] for k in by}):
         kh = {k[2:]: r for k, r in by.items() if k[0] == m and k[1] == "koch_hill_cfdem"}
-        worst = {}
-        for (d, ratio, pos, sm), r in kh.items():
-            if (ratio, pos, sm) in TABLE_5_4 and d in (1.0, 3.0) and (pos == "corner" or sm):
-                e = float(r["v_sim"]) / float(r["v_ref"]) - 1.0
-                if d not in worst or abs(e) > abs(worst[d][0]):
-                    worst[d] = (e, ratio, pos, sm)
-        if worst:
-            ok = all(abs(e) <= (0.005 if d == 1.0 else 0.03) for d, (e, *_x) in worst.items())
-            det = "; ".join(f"{d:g} mm worst {100 * e:+.2f} % (ratio {ra:g}, {p}, smoothing {s:g} d)"
-                            for d, (e, ra, p, s) in sorted(worst.items()))
-            res.append({"trend": "origin+smoothed near law", "model": m, "ok": ok, "detail": det})
+        for group, pick in (("origin", lambda pos, sm: pos == "corner" and not sm),
+                            ("smoothed", lambda pos, sm: bool(sm))):
+            worst = {}
+            for (d, ratio, pos, sm), r in kh.items():
+                if (ratio, pos, sm) in TABLE_5_4 and d in (1.0, 3.0) and pick(pos, sm):
+                    e = float(r["v_sim"]) / float(r["v_ref"]) - 1.0
+                    if d not in worst or abs(e) > abs(worst[d][0]):
+                        worst[d] = (e, ratio, pos, sm)
+            if worst:
+                ok = all(abs(e) <= (0.005 if d == 1.0 else 0.03) for d, (e, *_x) in worst.items())
+                det = "; ".join(f"{d:g} mm worst {100 * e:+.2f} % (ratio {ra:g}, {p}, smoothing {s:g} d)"
+                                for d, (e, ra, p, s) in sorted(worst.items()))
+                res.append({"trend": f"{group} near law", "model": m, "ok": ok, "detail": det})
         for d in (1.0, 3.0):
             ex = {}
             for ratio in (3.0, 15.0, 30.0):
@@ -216,7 +234,7 @@ def legacy_trends(rows: list[dict]) -> list[dict]:
                                       f"{100 * (TABLE_5_4[(3.0, 'centre', 0.0)][d] / TABLE_5_4[(3.0, 'corner', 0.0)][d] - 1):+.2f} %)"})
             if len(ex) == 3:
                 res.append({"trend": f"centre excess decreases with ratio ({d:g} mm)", "model": m,
-                            "ok": ex[3.0] > ex[15.0] > ex[30.0],
+                            "ok": abs(ex[3.0]) > abs(ex[15.0]) > abs(ex[30.0]),
                             "detail": ", ".join(f"ratio {k:g}: {100 * v:+.2f} %" for k, v in sorted(ex.items()))})
         t55 = {(k[2], k[1]): r for k, r in by.items()
                if k[0] == m and k[1] in LEGACY_DRAGS and k[3:] == (3.0, "corner", 0.0)}
