@@ -79,29 +79,58 @@ struct Halo::Impl {
       for (int j = r.lo[1]; j < r.hi[1]; ++j) fn(&v(r.lo[0] + off[0], j + off[1], k + off[2]), nrow);
   }
 
+  // The two directions of a halo exchange share their messages' layout:
+  // forward (fill) sends the owners' interior rows to the ghosts, reverse
+  // (sum_back) sends the ghost rows back to the owners. For peer p, the
+  // transfers whose data this rank sends are own_src (forward) or own_dst
+  // (reverse), those it receives into the others.
+  enum class Direction { forward, reverse };
+
+  // Rows of peer p's transfers on this rank's side, in message order:
+  // fn(row, elements) on the interior rows of own_src (interiors = true: sent
+  // forward, added to in reverse) or on the ghost rows of own_dst (filled
+  // forward, sent in reverse).
+  template <class T, class Fn>
+  static void message_rows(grid::BlockField<T>& f, const Peer& p, bool interiors, Fn&& fn) {
+    const std::array<int, 3> zero{0, 0, 0};
+    for (const Transfer& t : interiors ? p.own_src : p.own_dst)
+      rows_of(f.view(interiors ? t.src_local : t.dst_local), t.src, interiors ? zero : t.offset, fn);
+  }
+
+  // Posts the receives and the packed sends of one exchange; the caller
+  // waits on the returned requests and unpacks rbuf.
+  template <class T>
+  std::vector<MPI_Request> post(grid::BlockField<T>& f, Direction dir, std::vector<std::vector<T>>& sbuf,
+                                std::vector<std::vector<T>>& rbuf) const {
+    const bool fwd = dir == Direction::forward;
+    const int nc = f.ncomp();
+    const int tag = fwd ? kTagFill : kTagSumBack;
+    sbuf.assign(peers.size(), {});
+    rbuf.assign(peers.size(), {});
+    std::vector<MPI_Request> reqs;
+    for (std::size_t p = 0; p < peers.size(); ++p) {
+      const std::size_t cells = fwd ? peers[p].own_dst_cells : peers[p].own_src_cells;
+      if (cells == 0) continue;
+      rbuf[p].resize(cells * nc);
+      reqs.emplace_back();
+      MPI_Irecv(rbuf[p].data(), count(rbuf[p].size()), mpi_type<T>(), peers[p].rank, tag, comm, &reqs.back());
+    }
+    for (std::size_t p = 0; p < peers.size(); ++p) {
+      const std::size_t cells = fwd ? peers[p].own_src_cells : peers[p].own_dst_cells;
+      if (cells == 0) continue;
+      sbuf[p].reserve(cells * nc);
+      message_rows(f, peers[p], fwd, [&](T* row, int n) { sbuf[p].insert(sbuf[p].end(), row, row + n); });
+      reqs.emplace_back();
+      MPI_Isend(sbuf[p].data(), count(sbuf[p].size()), mpi_type<T>(), peers[p].rank, tag, comm, &reqs.back());
+    }
+    return reqs;
+  }
+
   template <class T>
   void do_fill(grid::BlockField<T>& f) const {
     check(f);
-    const int nc = f.ncomp();
-    const std::array<int, 3> zero{0, 0, 0};
-    std::vector<std::vector<T>> sbuf(peers.size()), rbuf(peers.size());
-    std::vector<MPI_Request> reqs;
-    for (std::size_t p = 0; p < peers.size(); ++p) {
-      if (peers[p].own_dst_cells > 0) {
-        rbuf[p].resize(peers[p].own_dst_cells * nc);
-        reqs.emplace_back();
-        MPI_Irecv(rbuf[p].data(), count(rbuf[p].size()), mpi_type<T>(), peers[p].rank, kTagFill, comm,
-                  &reqs.back());
-      }
-    }
-    for (std::size_t p = 0; p < peers.size(); ++p) {
-      if (peers[p].own_src_cells == 0) continue;
-      sbuf[p].reserve(peers[p].own_src_cells * nc);
-      for (const Transfer& t : peers[p].own_src)
-        rows_of(f.view(t.src_local), t.src, zero, [&](T* row, int n) { sbuf[p].insert(sbuf[p].end(), row, row + n); });
-      reqs.emplace_back();
-      MPI_Isend(sbuf[p].data(), count(sbuf[p].size()), mpi_type<T>(), peers[p].rank, kTagFill, comm, &reqs.back());
-    }
+    std::vector<std::vector<T>> sbuf, rbuf;
+    std::vector<MPI_Request> reqs = post(f, Direction::forward, sbuf, rbuf);
     // Local copies overlap the messages; they read interiors and write
     // ghosts only, so their order does not matter.
     for (const Transfer& t : local)
@@ -110,39 +139,18 @@ struct Halo::Impl {
     MPI_Waitall(static_cast<int>(reqs.size()), reqs.data(), MPI_STATUSES_IGNORE);
     for (std::size_t p = 0; p < peers.size(); ++p) {
       const T* in = rbuf[p].data();
-      for (const Transfer& t : peers[p].own_dst)
-        rows_of(f.view(t.dst_local), t.src, t.offset, [&](T* row, int n) {
-          std::memcpy(row, in, sizeof(T) * n);
-          in += n;
-        });
+      message_rows(f, peers[p], false, [&](T* row, int n) {
+        std::memcpy(row, in, sizeof(T) * n);
+        in += n;
+      });
     }
   }
 
   template <class T>
   void do_sum_back(grid::BlockField<T>& f) const {
     check(f);
-    const int nc = f.ncomp();
-    const std::array<int, 3> zero{0, 0, 0};
-    std::vector<std::vector<T>> sbuf(peers.size()), rbuf(peers.size());
-    std::vector<MPI_Request> reqs;
-    for (std::size_t p = 0; p < peers.size(); ++p) {
-      if (peers[p].own_src_cells > 0) {
-        rbuf[p].resize(peers[p].own_src_cells * nc);
-        reqs.emplace_back();
-        MPI_Irecv(rbuf[p].data(), count(rbuf[p].size()), mpi_type<T>(), peers[p].rank, kTagSumBack, comm,
-                  &reqs.back());
-      }
-    }
-    for (std::size_t p = 0; p < peers.size(); ++p) {
-      if (peers[p].own_dst_cells == 0) continue;
-      sbuf[p].reserve(peers[p].own_dst_cells * nc);
-      for (const Transfer& t : peers[p].own_dst)
-        rows_of(f.view(t.dst_local), t.src, t.offset,
-                [&](T* row, int n) { sbuf[p].insert(sbuf[p].end(), row, row + n); });
-      reqs.emplace_back();
-      MPI_Isend(sbuf[p].data(), count(sbuf[p].size()), mpi_type<T>(), peers[p].rank, kTagSumBack, comm,
-                &reqs.back());
-    }
+    std::vector<std::vector<T>> sbuf, rbuf;
+    std::vector<MPI_Request> reqs = post(f, Direction::reverse, sbuf, rbuf);
     // Ghost regions are read (above and here) before any is zeroed, and only
     // interiors are added to, so no transfer sees another's result.
     for (const Transfer& t : local)
@@ -151,19 +159,16 @@ struct Halo::Impl {
       });
     for (const Transfer& t : local)
       rows_of(f.view(t.dst_local), t.src, t.offset, [](T* row, int n) { std::fill(row, row + n, T{}); });
-    for (const Peer& p : peers)
-      for (const Transfer& t : p.own_dst)
-        rows_of(f.view(t.dst_local), t.src, t.offset, [](T* row, int n) { std::fill(row, row + n, T{}); });
+    for (const Peer& p : peers) message_rows(f, p, false, [](T* row, int n) { std::fill(row, row + n, T{}); });
     MPI_Waitall(static_cast<int>(reqs.size()), reqs.data(), MPI_STATUSES_IGNORE);
     // Unpacked in rank order, so the double version is at least reproducible
     // for a fixed decomposition; int64 sums are exact in any order.
     for (std::size_t p = 0; p < peers.size(); ++p) {
       const T* in = rbuf[p].data();
-      for (const Transfer& t : peers[p].own_src)
-        rows_of(f.view(t.src_local), t.src, zero, [&](T* row, int n) {
-          for (int e = 0; e < n; ++e) row[e] += in[e];
-          in += n;
-        });
+      message_rows(f, peers[p], true, [&](T* row, int n) {
+        for (int e = 0; e < n; ++e) row[e] += in[e];
+        in += n;
+      });
     }
   }
 
