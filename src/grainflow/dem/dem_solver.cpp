@@ -556,7 +556,14 @@ void DemSolver::save_state(core::ByteWriter& w) const {
 }
 
 void DemSolver::load_state(core::ByteReader& r) {
-  if (r.get<std::uint64_t>() != kStateMagic) throw core::Error("DemSolver::load_state: not a DEM state");
+  const std::uint64_t magic = r.get<std::uint64_t>();
+  if (magic != kStateMagic) {
+    if ((magic >> 24) == (kStateMagic >> 24))
+      throw core::Error("DemSolver::load_state: DEM state version " + std::to_string(magic & 0xffffff) +
+                        " is not supported (this build reads " + std::to_string(kStateMagic & 0xffffff) +
+                        "); continue the run with the grainflow version that wrote it");
+    throw core::Error("DemSolver::load_state: not a DEM state");
+  }
   const int size = r.get<std::int32_t>(), rank = r.get<std::int32_t>();
   if (size != comm_.size() || rank != comm_.rank())
     throw core::Error("DemSolver::load_state: state written by rank " + std::to_string(rank) + " of " +

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstring>
 
 #include "grainflow/core/bytes.hpp"
 #include "grainflow/core/error.hpp"
@@ -245,6 +246,28 @@ TEST(DemChange, RadiusChangeResizesAndReseats) {
   DemSolver::ParticleChange bad;
   bad.radii = {-1.0};
   EXPECT_THROW(s.change_particles(bad), core::InputError);
+}
+
+// A state of another version (here the magic of v3, before tags) is refused
+// with both version numbers, not misread.
+TEST(DemChange, StateOfAnotherVersionIsRefusedByName) {
+  TwoPiles a;
+  core::ByteWriter w;
+  a.s.save_state(w);
+  std::vector<char> buf = w.take();
+  std::uint64_t magic;
+  std::memcpy(&magic, buf.data(), sizeof magic);
+  const std::uint64_t v3 = (magic & ~std::uint64_t(0xffffff)) | 3;
+  std::memcpy(buf.data(), &v3, sizeof v3);
+  TwoPiles b;
+  core::ByteReader r(buf);
+  try {
+    b.s.load_state(r);
+    FAIL() << "a v3 state was read";
+  } catch (const core::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("version 3 is not supported (this build reads 4)"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(DemChange, BadInsertionsAreInputErrors) {
