@@ -352,6 +352,11 @@ def write_data_file(path: Path, layer: np.ndarray, column: np.ndarray, v: np.nda
                 f.write(f"{i + 1} " + " ".join(repr(float(c)) for c in (*a, *b)) + "\n")
 
 
+def _nice() -> list[str]:
+    """``nice -n 10`` unless this process already runs at niceness >= 10 (nice adds up, to 19)."""
+    return [] if os.nice(0) >= 10 else ["nice", "-n", "10"]
+
+
 def run_liggghts(seed: int, work: Path, *, tag: str = "", column_csv: Path | None = None,
                  v0: np.ndarray | None = None, omega0: np.ndarray | None = None) -> None:
     """Collapse one committed packing in LIGGGHTS (work folder <work>/liggghts_<seed><tag>); ``column_csv``,
@@ -372,7 +377,7 @@ def run_liggghts(seed: int, work: Path, *, tag: str = "", column_csv: Path | Non
            "top": repr(TOP), "vgate": repr(V_GATE), "vtrigger": repr(V_TRIGGER), "dt": repr(DT), "skin": repr(SKIN), "early": str(early),
            "fine": str(fine), "coarse": str(coarse), "keevery": str(KE_EVERY)}
     assert TOP + 0.015 + V_TRIGGER * steps[-1] * DT < BOX_TOP, "the lifted meshes would leave the LIGGGHTS box"
-    cmd = ["nice", "-n", "10", "liggghts", "-in", "in.collapse", "-log", "log.liggghts"]
+    cmd = _nice() + ["liggghts", "-in", "in.collapse", "-log", "log.liggghts"]
     for k, v in var.items():
         cmd += ["-var", k, v]
     t0 = time.perf_counter()
@@ -583,7 +588,7 @@ def extend_run(seed: int, work: Path, code: str) -> None:
         var = {"steps": str(n_end - n_from), "E": repr(E_Y), "nu": repr(NU), "e": repr(E_REST), "mupp": repr(MU_PP),
                "mupw": repr(MU_PW), "mur": repr(MU_R), "L": repr(LENGTH), "top": repr(TOP), "dt": repr(DT),
                "skin": repr(SKIN), "coarse": str(coarse), "keevery": str(KE_EVERY), "dumpfile": dump}
-        cmd = ["nice", "-n", "10", "liggghts", "-in", "in.extend", "-log", log]
+        cmd = _nice() + ["liggghts", "-in", "in.extend", "-log", log]
         for k, v in var.items():
             cmd += ["-var", k, v]
         with open(wd / f"stdout.extend_{n_from}.txt", "w") as out:
