@@ -815,6 +815,12 @@ def reduce_all(work: Path, seeds, data: Path = DATA) -> None:
         ref[f"stats_{code}"] = st
     if (work / "forces.json").exists():
         ref["forces_check"] = json.loads((work / "forces.json").read_text())
+    roll = work.parent / "rolling" / "rolling.json" if not (work / "rolling.json").exists() else work / "rolling.json"
+    if roll.exists():
+        r = json.loads(roll.read_text())
+        ref["rolling"] = {"n": r["n"], "v0": r["v0"], "t": r["divergence"]["t"], "max": r["divergence"]["max"],
+                          **{c: {"mean_speed": r[c]["mean_speed"], "mean_x": r[c]["mean_x"], "x_end": r[c]["x_end"]}
+                             for c in ("grainflow", "liggghts")}}
     sens = work / f"sensitivity_{seeds[0]}.json"
     if sens.exists():
         ref["sensitivity"] = {"seed": seeds[0], **{k: {"max": v["max"], "rms": v["rms"]}
@@ -946,6 +952,25 @@ def report(data: Path = DATA) -> str:
     for k, tol in (("runout_late", D_P), ("runout", D_P), ("x_toe", D_P), ("top", 1.0), ("foot", 1.0),
                    ("slope", 1.0), ("height_above_layer", D_P)):
         lines.append(_compare_line(k, g[k], lg[k], tol))
+    # Isolated spheres rolling on the frozen layer in the late sheet (sheet_deceleration), pooled over the seeds.
+    for code in ("grainflow", "liggghts"):
+        sd = [r[code]["sheet_decel"] for r in ref["seeds"].values()]
+        n = np.array([x["n"] for x in sd], float)
+        m = np.array([x["mean"] for x in sd], float)
+        se = np.array([x["sem"] for x in sd], float)
+        lines.append(f"sheet deceleration {code} (t >= {SHEET_T0} s): pooled {np.sum(n * m) / n.sum():.3f} +- "
+                     f"{math.sqrt(np.sum((n * se) ** 2)) / n.sum():.3f} m/s^2 (n = {int(n.sum())}); per seed "
+                     + ", ".join(f"{x:.2f}" for x in m))
+    rl = ref.get("rolling")
+    if rl:
+        t = np.array(rl["t"])
+        lines.append(f"\nrolling check ({rl['n']} spheres, v0 = {rl['v0']} m/s on the frozen layer):")
+        for tt in (0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5):
+            k = int(np.argmin(np.abs(t - tt)))
+            if abs(t[k] - tt) < 1e-6:
+                lines.append(f"  t = {tt:.2f} s: max distance {rl['max'][k]:.2e} m; mean speed grainflow "
+                             f"{rl['grainflow']['mean_speed'][k]:.4f}, LIGGGHTS {rl['liggghts']['mean_speed'][k]:.4f} m/s;"
+                             f" mean x {rl['grainflow']['mean_x'][k] * 100:.2f} / {rl['liggghts']['mean_x'][k] * 100:.2f} cm")
     snap = f"t{SNAPSHOT_T:g}"
     if snap in g:
         lines.append(f"\nThe same runs at t = {SNAPSHOT_T:g} s (reduced as if stopped there):")
@@ -957,7 +982,7 @@ def report(data: Path = DATA) -> str:
             for s, r in ref["seeds"].items()))
     # Early agreement: divergence of grainflow from LIGGGHTS per seed, and the yardsticks of packing 1.
     td = np.array(ref["divergence_t"])
-    pick = [k for k, t in enumerate(td) if round(t * 1e3) in (1, 2, 3, 4, 5, 7, 10, 20, 30, 50, 100, 200, 500)]
+    pick = [k for k, t in enumerate(td) if round(t * 1e3) in (1, 2, 3, 4, 5, 7, 10, 20, 30, 50, 100, 200, 500, 1000)]
     lines += ["", "| t [ms] | " + " | ".join(f"seed {k} rms / max [m]" for k in ref["seeds"]) + " |",
               "|---|" + "---|" * len(ref["seeds"])]
     for k in pick:
