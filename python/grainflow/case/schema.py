@@ -123,7 +123,8 @@ DOMAIN = Table(
             [False, False, False]),
         Key("blocks", "ivec3", "-", "Number of blocks per axis the grid is cut into (several per rank is normal).",
             [1, 1, 1], range=ge(1)),
-        Key("load_balance_every", "int", "-", "Recompute the block cuts every this many DEM steps (0 = never).",
+        Key("load_balance_every", "int", "-", "Recompute the block cuts every this many DEM steps (0 = never), "
+            "evening out the DEM work (neighbour-list and touching pairs, particles) over the ranks; DEM-only runs.",
             0, range=ge(0)),
         Key("stretching", "tables", "", "Optional non-uniform spacing, one entry per stretched axis.", [],
             sub=STRETCHING),

@@ -494,6 +494,20 @@ KineticEnergy DemSolver::kinetic_energy() const {
 
 std::int64_t DemSolver::contact_count() const { return comm_.sum(n_contacts_local_); }
 
+std::vector<std::int64_t> DemSolver::particle_work() const {
+  const int nl = p_.n_local;
+  std::vector<std::int64_t> w(nl, kParticleWork);
+  auto add = [&](const PairIJ& q, std::int64_t u) {  // u is even: halves are exact
+    const bool own_i = q.i < nl, own_j = q.j < nl;
+    if (own_i) w[q.i] += own_j ? u / 2 : u;
+    if (own_j) w[q.j] += own_i ? u / 2 : u;
+  };
+  for (const PairIJ& q : pair_ij_) add(q, kListPairWork);
+  for (int t = 0; t < n_touch_prev_; ++t) add(pair_ij_[touch_prev_[t]], kTouchPairWork);
+  for (const WallPair& q : wall_pairs_) w[q.i] += kListPairWork;
+  return w;
+}
+
 double DemSolver::max_overlap_ratio() const { return comm_.max(max_overlap_local_); }
 
 void DemSolver::check_health() const {

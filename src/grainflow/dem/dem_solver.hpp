@@ -130,6 +130,19 @@ class DemSolver {
   // Wall time this rank spent in the per-step ghost exchange (waiting for its neighbours included) [s];
   // 0 on one rank. For load-balance diagnostics: compute time = step time − this.
   double ghost_exchange_seconds() const { return comm_seconds_; }
+  // This rank's neighbour-list pairs and, at the last force evaluation, touching pairs (load diagnostics).
+  std::int64_t local_list_pairs() const { return static_cast<std::int64_t>(pair_ij_.size()); }
+  std::int64_t local_touching_pairs() const { return n_touch_prev_; }
+  // Work of each owned particle (size n_local, current order) for load balancing, from the current lists and
+  // the last force evaluation, in units of about 40 instructions of a step: a neighbour-list pair costs
+  // kListPairWork (the touch test and gather, ≈ 80 instructions), split evenly between two owned
+  // particles and all to the owned one if the other is a ghost (its rank evaluates the pair alone); a
+  // touching pair kTouchPairWork more (the contact kernel, ≈ 400); a wall pair kListPairWork; every
+  // particle kParticleWork (integration, rebuild check, ghost upkeep, ≈ 120). The weights are callgrind
+  // instruction counts of gf_bench_collapse (bench/RESULTS.md). Weighting by work instead of by particles
+  // balances a collapsing column, whose compressed back keeps its contacts while the front opens.
+  static constexpr std::int64_t kListPairWork = 2, kTouchPairWork = 10, kParticleWork = 3;
+  std::vector<std::int64_t> particle_work() const;
   // Rebuild lists, ghosts and ownership at the next step (call on every rank,
   // e.g. after the Decomposition the solver refers to was rebalanced).
   void request_rebuild() { force_rebuild_ = true; }

@@ -238,22 +238,26 @@ void Simulation::advance(std::int64_t n_steps) {
 }
 
 void Simulation::rebalance() {
-  // Work per cell: one unit per fluid cell plus a weight per particle whose
-  // centre lies in it (a contact-bearing particle step costs about as much as
-  // ten fluid cells here); the balancer moves the cut planes to even it out.
+  // Work per cell: one unit per cell plus the DEM work of the particles whose
+  // centre lies in it (dem::DemSolver::particle_work: their neighbour-list
+  // and touching pairs and their own upkeep, ~40 instructions a unit, about
+  // 35 units a particle in a packing), so that a dense region weighs more than
+  // the loose front of a collapse; the balancer moves the cut planes to even it
+  // out. (Coupled runs are not re-balanced: the fluid keeps its blocks.)
   const grid::Grid& g = decomp_->grid();
   const auto shape = g.shape();
   std::vector<std::int64_t> count(static_cast<std::size_t>(shape[0]) * shape[1] * shape[2], 0);
   const auto& p = dem_->particles();
+  const std::vector<std::int64_t> units = dem_->particle_work();
   for (int i = 0; i < p.n_local; ++i) {
     const core::Vec3 x = decomp_->wrap(p.x[i]);
     int c[3];
     for (int a = 0; a < 3; ++a) c[a] = std::clamp(g.locate(a, x[a]), 0, shape[a] - 1);
-    ++count[(static_cast<std::size_t>(c[2]) * shape[1] + c[1]) * shape[0] + c[0]];
+    count[(static_cast<std::size_t>(c[2]) * shape[1] + c[1]) * shape[0] + c[0]] += units[i];
   }
   comm_.sum_inplace(count);
-  constexpr double kParticleWeight = 10.0;
-  const std::vector<double> work = parallel::cell_work(g, count, kParticleWeight);
+  constexpr double kUnitWeight = 100.0;  // an empty cell (1) is negligible beside a particle (~3500)
+  const std::vector<double> work = parallel::cell_work(g, count, kUnitWeight);
   parallel::Decomposition next = balancer_->balance(*decomp_, work);
   if (next.cuts() == decomp_->cuts()) return;
   *decomp_ = std::move(next);

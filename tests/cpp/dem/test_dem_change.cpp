@@ -270,6 +270,35 @@ TEST(DemChange, StateOfAnotherVersionIsRefusedByName) {
   }
 }
 
+// The load-balance work of each particle counts what its rank evaluates:
+// half of a list pair shared with another owned particle (a touching pair
+// kTouchPairWork more), a wall pair whole, plus its own upkeep.
+TEST(DemChange, ParticleWorkCountsPairsAndUpkeep) {
+  parallel::Decomposition d;
+  parallel::Comm comm;
+  DemConfig cfg = pile_config();
+  cfg.skin = 0.2 * kR;
+  DemSolver s(cfg, d, comm);
+  s.add_plane_wall({0, 0, 0}, {0, 0, 1}, 1);
+  ParticleStore& p = s.particles();
+  p.add(0, 0, kR, sphere_mass(kR), {0.0, 0.0, 0.01}, {}, {});                // A, touches B
+  p.add(1, 0, kR, sphere_mass(kR), {1.99 * kR, 0.0, 0.01}, {}, {});          // B
+  p.add(2, 0, kR, sphere_mass(kR), {4.09 * kR, 0.0, 0.01}, {}, {});          // C, 0.1 r from B: listed, open
+  p.add(3, 0, kR, sphere_mass(kR), {0.03, 0.0, 1.05 * kR}, {}, {});          // D, a wall pair (not touching)
+  s.setup();
+  ASSERT_EQ(s.local_list_pairs(), 2);
+  ASSERT_EQ(s.local_touching_pairs(), 1);
+  const std::vector<std::int64_t> w = s.particle_work();
+  std::vector<std::int64_t> by_id(4);
+  for (int i = 0; i < p.n_local; ++i) by_id[p.id[i]] = w[i];
+  using DS = DemSolver;
+  const std::int64_t half_touch = (DS::kListPairWork + DS::kTouchPairWork) / 2;
+  EXPECT_EQ(by_id[0], DS::kParticleWork + half_touch);
+  EXPECT_EQ(by_id[1], DS::kParticleWork + half_touch + DS::kListPairWork / 2);
+  EXPECT_EQ(by_id[2], DS::kParticleWork + DS::kListPairWork / 2);
+  EXPECT_EQ(by_id[3], DS::kParticleWork + DS::kListPairWork);
+}
+
 TEST(DemChange, BadInsertionsAreInputErrors) {
   parallel::Decomposition d = make_decomp({0, 0, 0}, {0.02, 0.02, 0.02}, {false, false, false}, {1, 1, 1});
   parallel::Comm comm;
