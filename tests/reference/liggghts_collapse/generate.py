@@ -788,8 +788,11 @@ def reduce_all(work: Path, seeds, data: Path = DATA) -> None:
            "grid_t": [s * DT for s in output_steps() if s % int(round(LATE_EVERY / DT)) == 0],
            "divergence_t": [s * DT for s in output_steps()], "seeds": {}}
     for seed in seeds:
-        lg = load_run(work / f"liggghts_{seed}.npz")
-        gf = load_run(work / f"grainflow_{seed}.npz")
+        # Runs continued beyond T_END are reduced as if they had stopped there; a shorter one is an error.
+        lg, gf = (truncate_run(load_run(work / f"{c}_{seed}.npz"), T_END) for c in ("liggghts", "grainflow"))
+        for c, r in (("liggghts", lg), ("grainflow", gf)):
+            if max(r["frames"]) != int(round(T_END / DT)):
+                raise SystemExit(f"{c} run of seed {seed} ends at step {max(r['frames'])}, not at t_end = {T_END} s")
         dv = divergence(gf, lg)
         ref["seeds"][str(seed)] = {"liggghts": reduce_run(lg), "grainflow": reduce_run(gf),
                                    "divergence_max": dv["max"], "divergence_rms": dv["rms"]}
