@@ -742,6 +742,7 @@ def reduce_run(run: dict) -> dict:
             "runout_late": float(np.nanmedian(tips[tt >= tt[-1] - RUNOUT_WINDOW - 1e-9])),
             "ke_peak": float(ek.max()), "t_ke_peak": float(t[int(np.argmax(ek))]),
             "ke_end_over_peak": float(ek[-1] / ek.max()), "at_rest": bool(ek[-1] < REST_FRACTION * ek.max()),
+            "ke_t_end_over_peak": float(et[-1] / et.max()),
             "tip_range_late": float(np.ptp(tips[late])) if late.size else float("nan"),
             "n_moving": int((np.linalg.norm(last["v"][mob], axis=1) > 0.01).sum()),
             "ke_end_ahead_frac": float(e_p[ahead].sum() / max(e_p.sum(), 1e-300)),
@@ -765,8 +766,8 @@ def stats(values: list[float]) -> dict:
     return {"mean": float(v.mean()), "std": float(v.std(ddof=1)) if v.size > 1 else float("nan"), "n": int(v.size)}
 
 
-#: Earlier end of the same runs that reduce_all also reports (the end time of the first, 0.5 s, study) [s].
-SNAPSHOT_T = 0.5
+#: Earlier ends of the same runs that reduce_all also reports (0.5 s: the end of the first study) [s].
+SNAPSHOT_TS = (0.5, 1.0)
 SNAPSHOT_KEYS = ("runout", "runout_late", "top", "foot", "slope", "height_above_layer", "x_toe")
 
 
@@ -796,12 +797,13 @@ def reduce_all(work: Path, seeds, data: Path = DATA) -> None:
         dv = divergence(gf, lg)
         ref["seeds"][str(seed)] = {"liggghts": reduce_run(lg), "grainflow": reduce_run(gf),
                                    "divergence_max": dv["max"], "divergence_rms": dv["rms"]}
-        if T_END > SNAPSHOT_T + 1e-9:
-            # The same runs stopped at 0.5 s, reduced as the 0.5 s study was (its numbers, when the first 0.5 s
-            # of these runs are those of that study).
+        for ts in (t for t in SNAPSHOT_TS if t < T_END - 1e-9):
+            # The same runs stopped earlier, reduced as if they had ended there (at 0.5 s: the numbers of the
+            # 0.5 s study, whose runs were these runs' first 0.5 s).
             for code, run in (("liggghts", lg), ("grainflow", gf)):
-                r = reduce_run(truncate_run(run, SNAPSHOT_T))
-                ref["seeds"][str(seed)][code][f"t{SNAPSHOT_T:g}"] = {k: r[k] for k in SNAPSHOT_KEYS}
+                r = reduce_run(truncate_run(run, ts))
+                ref["seeds"][str(seed)][code][f"t{ts:g}"] = {k: r[k] for k in SNAPSHOT_KEYS + ("ke_end_over_peak",
+                                                                                          "ke_t_end_over_peak")}
         if seed == seeds[0]:
             s_early = int(round(EARLY_TEST_T / DT))
             fr = lg["frames"][s_early]
@@ -809,9 +811,11 @@ def reduce_all(work: Path, seeds, data: Path = DATA) -> None:
             np.savez_compressed(data / "early_seed1.npz", step=s_early, id=fr["id"][mob], x=fr["x"][mob])
     for code in ("liggghts", "grainflow"):
         per = [ref["seeds"][str(s)][code] for s in seeds]
-        st = {k: stats([p[k] for p in per]) for k in SNAPSHOT_KEYS + ("ke_end_over_peak", "tip_range_late")}
-        if f"t{SNAPSHOT_T:g}" in per[0]:
-            st[f"t{SNAPSHOT_T:g}"] = {k: stats([p[f"t{SNAPSHOT_T:g}"][k] for p in per]) for k in SNAPSHOT_KEYS}
+        st = {k: stats([p[k] for p in per]) for k in SNAPSHOT_KEYS + ("ke_end_over_peak", "ke_t_end_over_peak",
+                                                                       "tip_range_late")}
+        for ts in SNAPSHOT_TS:
+            if f"t{ts:g}" in per[0]:
+                st[f"t{ts:g}"] = {k: stats([p[f"t{ts:g}"][k] for p in per]) for k in SNAPSHOT_KEYS}
         ke = np.array([p["ke_translational"] for p in per])
         st["ke_mean"] = ke.mean(axis=0).tolist()
         st["ke_std"] = ke.std(axis=0, ddof=1).tolist()
@@ -924,7 +928,7 @@ def report(data: Path = DATA) -> str:
             ("runout", f"x_tip at {te:g} s [cm]", 100.0), ("tip_range_late", "tip range, last 0.1 s [mm]", 1e3),
             ("x_toe", "toe [cm]", 100.0), ("top", "top angle [deg]", 1.0), ("foot", "foot angle [deg]", 1.0),
             ("slope", "fast slope [deg]", 1.0), ("height_above_layer", "final height above layer [cm]", 100.0),
-            ("ke_end_over_peak", f"KE({te:g} s)/KE peak", 1.0))
+            ("ke_end_over_peak", f"KE({te:g} s)/KE peak", 1.0), ("ke_t_end_over_peak", "translational only", 1.0))
     fmt = lambda v, f: "–" if v is None else (f"{v * f:.2e}" if f == 1.0 and abs(v) < 0.1 else f"{v * f:.2f}")  # noqa: E731
     lines = ["| seed | code | " + " | ".join(k[1] for k in keys) + " | n moving (> 1 cm/s) | KE ahead of tip |"
              " KE peak [mJ] | t(KE peak) [s] |", "|---|---|" + "---|" * (len(keys) + 4)]
@@ -974,15 +978,19 @@ def report(data: Path = DATA) -> str:
                 lines.append(f"  t = {tt:.2f} s: max distance {rl['max'][k]:.2e} m; mean speed grainflow "
                              f"{rl['grainflow']['mean_speed'][k]:.4f}, LIGGGHTS {rl['liggghts']['mean_speed'][k]:.4f} m/s;"
                              f" mean x {rl['grainflow']['mean_x'][k] * 100:.2f} / {rl['liggghts']['mean_x'][k] * 100:.2f} cm")
-    snap = f"t{SNAPSHOT_T:g}"
-    if snap in g:
-        lines.append(f"\nThe same runs at t = {SNAPSHOT_T:g} s (reduced as if stopped there):")
+    for ts in SNAPSHOT_TS:
+        snap = f"t{ts:g}"
+        if snap not in g:
+            continue
+        lines.append(f"\nThe same runs at t = {ts:g} s (reduced as if stopped there):")
         for k, tol in (("runout_late", D_P), ("runout", D_P), ("x_toe", D_P), ("top", 1.0), ("foot", 1.0),
                        ("slope", 1.0), ("height_above_layer", D_P)):
             lines.append(_compare_line(k, g[snap][k], lg[snap][k], tol))
-        lines.append("per seed (grainflow / LIGGGHTS) runout_late at 0.5 s [cm]: " + "; ".join(
+        lines.append(f"per seed (grainflow / LIGGGHTS) runout_late at {ts:g} s [cm]: " + "; ".join(
             f"{s}: {r['grainflow'][snap]['runout_late'] * 100:.2f} / {r['liggghts'][snap]['runout_late'] * 100:.2f}"
-            for s, r in ref["seeds"].items()))
+            for s, r in ref["seeds"].items()) + "; KE/peak " + "; ".join(
+            f"{r['grainflow'][snap]['ke_end_over_peak']:.1e} / {r['liggghts'][snap]['ke_end_over_peak']:.1e}"
+            for r in ref["seeds"].values()))
     # Early agreement: divergence of grainflow from LIGGGHTS per seed, and the yardsticks of packing 1.
     td = np.array(ref["divergence_t"])
     pick = [k for k, t in enumerate(td) if round(t * 1e3) in (1, 2, 3, 4, 5, 7, 10, 20, 30, 50, 100, 200, 500, 1000)]
