@@ -5,6 +5,8 @@
     grainflow report [run|collapse] RUN_DIR
     grainflow validate settling --out DIR --quick [--void-fraction NAME] [--correction]
     grainflow validate settling --out DIR --gate
+    grainflow validate settling --out DIR --legacy [--all-diameters] [--models A,B]
+    grainflow validate settling --out DIR --full [--diameters ...] [--drags ...] [--models ...] [--list] [--resume]
     grainflow --version
 
 Under MPI: ``mpiexec -n 2 grainflow run CASE.toml`` (every rank runs the CLI;
