@@ -3,13 +3,15 @@
 The LIGGGHTS side is committed (tests/data/liggghts_collapse/, made by
 tests/reference/liggghts_collapse/generate.py; set-up and results in docs/collapse-liggghts.md): 5 packings
 built by grainflow (seeds 1-5, 1872 mobile 3 mm spheres on 525 frozen ones), each collapsed in LIGGGHTS with
-the same contact model, walls, gate lift, Δt and output times as grainflow. These tests rerun grainflow on the
-committed packings and reduce its frames with the same functions (generate.reduce_run, i.e.
-grainflow.analysis.collapse) as the LIGGGHTS frames were reduced.
+the same contact model, walls, gate lift, Δt and output times as grainflow, to t_end = reference.json
+setup.t_end (1.0 s: run towards rest). The grainflow runs of the same packings are committed next to them.
 
-* default tier: the first EARLY_TEST_T = 3 ms of packing 1, particle by particle, while both codes are still
-  deterministic-identical up to chaos amplifying round-off;
-* slow tier: the 5 full collapses, statistics against the committed LIGGGHTS statistics.
+* default tier: the first EARLY_TEST_T = 3 ms of packing 1 rerun in grainflow and compared particle by
+  particle, while both codes are still identical up to chaos amplifying round-off; the committed reference
+  is complete and self-consistent; the issue's criteria evaluated on the committed runs of both codes (the
+  verdicts that docs/collapse-liggghts.md states);
+* slow tier: grainflow's 5 collapses rerun to t_end and reduced with the same functions (generate.reduce_run,
+  i.e. grainflow.analysis.collapse) as the LIGGGHTS frames, compared with the committed LIGGGHTS statistics.
 """
 
 from __future__ import annotations
@@ -75,15 +77,39 @@ def test_early_collapse_matches_liggghts_particle_by_particle(gen, tmp_path):
         f"max {mx:.3e} m (tol {EARLY_MAX_TOL})")
 
 
+SEEDS = ("1", "2", "3", "4", "5")
+
+
 def test_reference_statistics_are_complete(ref):
-    # The committed reference holds 5 seeds of both codes, each with a finished collapse (finite run-out and
-    # angles), so the slow comparison below compares like with like.
-    assert sorted(ref["seeds"]) == ["1", "2", "3", "4", "5"]
+    # The committed reference holds 5 seeds of both codes, each run to the same t_end >= 1 s (the issue asks for
+    # the run-out at rest; the first study stopped at 0.5 s with the front still moving), each with a finite
+    # run-out, angles and rest measure, so the comparisons below compare like with like.
+    t_end = ref["setup"]["t_end"]
+    assert t_end >= 1.0
+    assert sorted(ref["seeds"]) == list(SEEDS)
+    assert ref["grid_t"][-1] == pytest.approx(t_end)
     for s in ref["seeds"].values():
         for code in ("liggghts", "grainflow"):
             r = s[code]
-            assert all(r[k] is not None for k in ("runout_late", "top", "foot", "height_above_layer")), (code, r)
+            assert r["t_end"] == pytest.approx(t_end), (code, r["t_end"])
+            assert all(r[k] is not None for k in ("runout_late", "runout", "top", "foot", "height_above_layer",
+                                                  "ke_end_over_peak")), (code, r)
             assert len(r["ke_translational"]) == len(ref["grid_t"])
+            assert r["ke_end_over_peak"] == pytest.approx(
+                (r["ke_translational"][-1] + r["ke_rotational"][-1]) / r["ke_peak"], rel=1e-4, abs=1e-9)
+
+
+def test_reference_statistics_are_those_of_the_seeds(ref):
+    # stats_<code> (what the slow tier compares with and the doc quotes) are the mean and the sample sd (n - 1)
+    # of the per-seed entries.
+    for code in ("liggghts", "grainflow"):
+        st = ref[f"stats_{code}"]
+        for k in ("runout_late", "runout", "top", "foot", "slope", "height_above_layer", "ke_end_over_peak"):
+            v = np.array([ref["seeds"][s][code][k] for s in SEEDS], float)
+            assert st[k]["mean"] == pytest.approx(v.mean(), rel=1e-5), (code, k)
+            assert st[k]["std"] == pytest.approx(v.std(ddof=1), rel=1e-4), (code, k)
+        ke = np.array([ref["seeds"][s][code]["ke_translational"] for s in SEEDS], float)
+        np.testing.assert_allclose(st["ke_mean"], ke.mean(axis=0), rtol=1e-5, atol=1e-12)
 
 
 def criteria(gf: list[dict], lig_stats: dict, d_p: float) -> dict:
@@ -94,8 +120,8 @@ def criteria(gf: list[dict], lig_stats: dict, d_p: float) -> dict:
       means of 5 samples differ by sigma sqrt(2/5) = 0.63 sigma in standard deviation when the codes agree,
       so 2 sigma is 3.2 standard errors of the difference: a failure means a real difference, not bad luck.
     * run-out: |mean_gf - mean_lig| <= d_p (the tip is a particle centre, so one d_p is its resolution), the
-      run-out of one run being its median tip over the last 50 ms ("runout_late"): at 0.5 s single rolling
-      spheres still join and leave the front cluster and move the last frame's tip by up to 3 d.
+      run-out of one run being its median tip over the last 50 ms of the run ("runout_late"; at rest it is the
+      tip of the last frame).
     * slopes (top and foot, spec §9.3): |mean_gf - mean_lig| <= 1 degree.
     """
     ke = np.array([r["ke_translational"] for r in gf])
@@ -111,31 +137,74 @@ def criteria(gf: list[dict], lig_stats: dict, d_p: float) -> dict:
 
 
 @pytest.fixture(scope="module")
-def gf_runs(gen, tmp_path_factory):
-    """grainflow's 5 collapses (0.5 s each, about 2 min of one idle core each), reduced as LIGGGHTS' were."""
+def committed(gen, ref):
+    """The criteria on the committed runs of both codes (no rerun)."""
+    return criteria([ref["seeds"][s]["grainflow"] for s in SEEDS], ref["stats_liggghts"], gen.D_P)
+
+
+# Measured with the committed reference (docs/collapse-liggghts.md, "Verdicts"), the same 5 x 2 runs to 1.3 s:
+# the mean KE is within 2 sigma_lig at 257 of 261 grid times; at t = 0.305 and 0.320-0.330 s (deceleration)
+# grainflow's mean is 10-14 % lower, 2.3-2.6 sigma_lig. The run-out is met: 13.29 +- 0.83 against 13.20 +- 0.70 cm
+# (difference 0.9 mm = 0.3 d; its standard error 4.8 mm = 1.6 d, so 5 seeds cannot resolve a 1 d difference).
+KE_REASON = "mean KE 2.3-2.6 sigma below LIGGGHTS' at t = 0.305-0.330 s (4 of 261 grid times)"
+
+
+def _ke_failures(c: dict, grid) -> list[str]:
+    return [f"t = {t:.3f} s: grainflow {a:.4e} J, LIGGGHTS {b:.4e} +- {s:.2e} J"
+            for t, a, b, s, ok in zip(grid, c["ke_gf"], c["ke_lig"], c["ke_sig"], c["ke_ok"]) if not ok]
+
+
+# The committed runs of both codes, evaluated by the issue's criteria (no rerun: what the doc states). The KE
+# verdict is "not met" on these data: strict xfail, so that new reference data that meet it fail here until the
+# doc and this marker say so.
+@pytest.mark.xfail(reason=KE_REASON, strict=True)
+def test_committed_kinetic_energy_within_2_sigma(ref, committed):
+    bad = _ke_failures(committed, ref["grid_t"])
+    assert not bad, "mean KE outside 2 sigma of LIGGGHTS: " + "; ".join(bad)
+
+
+def test_committed_runout_within_one_diameter(gen, committed):
+    m_gf, m_lig, ok = committed["runout_late"]
+    assert ok, f"run-out: grainflow mean {m_gf:.5g} m, LIGGGHTS mean {m_lig:.5g} m (tolerance {gen.D_P} m)"
+
+
+def test_committed_slopes_within_1_degree(committed):
+    for k in ("top", "foot"):
+        m_gf, m_lig, ok = committed[k]
+        assert ok, f"{k} angle: grainflow mean {m_gf:.4g} deg, LIGGGHTS mean {m_lig:.4g} deg (tolerance 1 deg)"
+
+
+@pytest.fixture(scope="module")
+def gf_runs(gen, ref, tmp_path_factory):
+    """grainflow's 5 collapses rerun straight to the reference's t_end, reduced as LIGGGHTS' were. (The committed
+    runs may have been continued from their checkpoints; grainflow continues bit for bit, so a straight run
+    gives the same numbers.)"""
+    gen.set_t_end(ref["setup"]["t_end"])
     work = tmp_path_factory.mktemp("gf_collapse")
-    return [gen.reduce_run(gen.run_grainflow(seed, work)) for seed in (1, 2, 3, 4, 5)]
+    return [gen.reduce_run(gen.run_grainflow(int(seed), work)) for seed in SEEDS]
 
 
-# Measured with the committed reference (docs/collapse-liggghts.md, "Verdicts"): the mean KE is within 2 sigma
-# at 97 of 101 grid times; at t = 0.305-0.330 s (deceleration) grainflow's mean is 10-14 % lower, 2.3-2.6
-# sigma_lig. The run-out (median tip over 0.45-0.5 s) differs by 4.6 mm = 1.5 d (12.90 +- 0.42 cm against
-# 12.44 +- 0.21 cm), where the sparse front of rolling spheres (KE still 3 % of the peak) decides it; the
-# mean tips differ by 0.7 mm (median over time) up to 0.4 s and the profile toes by 1.2 mm. Both are xfail (not
-# strict: grainflow's trajectories are chaotic, a different build may land on the other side), so they report
-# instead of hiding the result; the slopes pass and are asserted.
 @pytest.mark.slow
-@pytest.mark.xfail(reason="mean KE 2.3-2.6 sigma below LIGGGHTS' at t = 0.305-0.330 s (4 of 101 grid times)",
-                   strict=False)
+def test_collapse_rerun_reproduces_committed_grainflow_results(ref, gf_runs):
+    # grainflow is deterministic: the rerun must give the committed grainflow numbers (to the 6 digits kept),
+    # so the comparisons of docs/collapse-liggghts.md are those of the code under test.
+    for seed, r in zip(SEEDS, gf_runs):
+        want = ref["seeds"][seed]["grainflow"]
+        for k in ("runout_late", "runout", "top", "foot", "ke_end_over_peak"):
+            assert r[k] == pytest.approx(want[k], rel=1e-5), (seed, k, r[k], want[k])
+
+
+# The same criteria on a fresh grainflow rerun against the committed LIGGGHTS statistics (the rerun reproduces
+# the committed grainflow runs, so these verdicts are the committed ones). KE xfail not strict: another build
+# gives other chaotic trajectories and may land on the other side of a criterion.
+@pytest.mark.slow
+@pytest.mark.xfail(reason=KE_REASON, strict=False)
 def test_collapse_kinetic_energy_within_2_sigma_of_liggghts(gen, ref, gf_runs):
-    c = criteria(gf_runs, ref["stats_liggghts"], gen.D_P)
-    bad = [f"t = {t:.3f} s: grainflow {a:.4e} J, LIGGGHTS {b:.4e} +- {s:.2e} J"
-           for t, a, b, s, ok in zip(ref["grid_t"], c["ke_gf"], c["ke_lig"], c["ke_sig"], c["ke_ok"]) if not ok]
+    bad = _ke_failures(criteria(gf_runs, ref["stats_liggghts"], gen.D_P), ref["grid_t"])
     assert not bad, "mean KE outside 2 sigma of LIGGGHTS: " + "; ".join(bad)
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="mean run-out 4.6 mm (1.5 d) beyond LIGGGHTS' with the committed reference", strict=False)
 def test_collapse_runout_within_one_diameter_of_liggghts(gen, ref, gf_runs):
     assert all(math.isfinite(r["runout_late"]) for r in gf_runs)
     m_gf, m_lig, ok = criteria(gf_runs, ref["stats_liggghts"], gen.D_P)["runout_late"]
@@ -148,13 +217,3 @@ def test_collapse_slopes_within_1_degree_of_liggghts(gen, ref, gf_runs):
     for k in ("top", "foot"):
         m_gf, m_lig, ok = c[k]
         assert ok, f"{k} angle: grainflow mean {m_gf:.4g} deg, LIGGGHTS mean {m_lig:.4g} deg (tolerance 1 deg)"
-
-
-@pytest.mark.slow
-def test_collapse_rerun_reproduces_committed_grainflow_results(ref, gf_runs):
-    # grainflow is deterministic: the rerun must give the committed grainflow numbers (to the 6 digits kept),
-    # so the statistics above compare the same runs that docs/collapse-liggghts.md reports.
-    for seed, r in zip(("1", "2", "3", "4", "5"), gf_runs):
-        want = ref["seeds"][seed]["grainflow"]
-        for k in ("runout_late", "top", "foot"):
-            assert r[k] == pytest.approx(want[k], rel=1e-5), (seed, k, r[k], want[k])
