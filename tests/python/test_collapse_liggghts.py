@@ -4,7 +4,7 @@ The LIGGGHTS side is committed (tests/data/liggghts_collapse/, made by
 tests/reference/liggghts_collapse/generate.py; set-up and results in docs/collapse-liggghts.md): 5 packings
 built by grainflow (seeds 1-5, 1872 mobile 3 mm spheres on 525 frozen ones), each collapsed in LIGGGHTS with
 the same contact model, walls, gate lift, Δt and output times as grainflow, to t_end = reference.json
-setup.t_end (1.0 s: run towards rest). The grainflow runs of the same packings are committed next to them.
+setup.t_end (1.3 s: run towards rest). The grainflow runs of the same packings are committed next to them.
 
 * default tier: the first EARLY_TEST_T = 3 ms of packing 1 rerun in grainflow and compared particle by
   particle, while both codes are still identical up to chaos amplifying round-off; the committed reference
@@ -176,7 +176,8 @@ def test_committed_slopes_within_1_degree(committed):
 
 @pytest.fixture(scope="module")
 def gf_runs(gen, ref, tmp_path_factory):
-    """grainflow's 5 collapses rerun straight to the reference's t_end, reduced as LIGGGHTS' were. (The committed
+    """grainflow's 5 collapses rerun straight to the reference's t_end (1.3 s: about 30 min of one idle core),
+    reduced as LIGGGHTS' were. (The committed
     runs may have been continued from their checkpoints; grainflow continues bit for bit, so a straight run
     gives the same numbers.)"""
     gen.set_t_end(ref["setup"]["t_end"])

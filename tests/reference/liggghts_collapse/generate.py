@@ -8,15 +8,19 @@ Steps (each a sub-command; ``all`` runs them in order):
 ``liggghts``   collapse each packing in LIGGGHTS (in.collapse.template, data file and gate STL written to the
                work folder), dumping particles at the output times
 ``grainflow``  collapse each packing in grainflow (case written from :func:`case_toml`), same output times
+``extend``     continue both codes' runs from their final state (checkpoint / restart.end) to a later --t-end
+``rolling``    isolated spheres rolling on the frozen layer, the same start in both codes (rolling_check)
 ``forces``     force-by-force check of walls and gate: both codes' forces on every particle, first 460 steps
 ``sensitivity`` early divergence yardsticks on packing 1: grainflow twin run (1e-15 m), mu_w - 1 %, e = 0.97
 ``reduce``     apply the same analysis functions (grainflow.analysis.collapse) to both codes' frames and write
                tests/data/liggghts_collapse/reference.json and early_seed1.npz
 ``report``     print the results tables of docs/collapse-liggghts.md from reference.json
 
-Run: ``PYTHONPATH=python .venv/bin/python tests/reference/liggghts_collapse/generate.py all``
-(about 40 min of one core here; ``--work DIR`` sets the scratch folder, default /tmp/gf_liggghts_collapse;
-``--seeds 1 2`` restricts the seeds). Long runs go one after the other (``nice -n 10``), never in parallel.
+Run: ``PYTHONPATH=python .venv/bin/python tests/reference/liggghts_collapse/generate.py all`` (the 0.5 s study,
+about 40 min of one core here), or step by step with ``--t-end`` (the committed reference: ``liggghts`` and
+``grainflow`` with --t-end 1.0, ``extend`` and ``reduce`` with --t-end 1.3; docs/collapse-liggghts.md);
+``--work DIR`` sets the scratch folder, default /tmp/gf_liggghts_collapse; ``--seeds 1 2`` restricts the seeds.
+Long runs under ``nice -n 10``, at most two at a time on this 2-core machine.
 SI units throughout; the set-up is described in docs/collapse-liggghts.md.
 """
 
