@@ -328,25 +328,20 @@ void DemSolver::remove_owned(const std::vector<char>& remove) {
 
 void DemSolver::change_particles(ParticleChange c) {
   const int n = p_.n_local;
-  if (!c.flags.empty() && static_cast<int>(c.flags.size()) != n)
-    throw core::Error("DemSolver::change_particles: flags has " + std::to_string(c.flags.size()) +
-                      " entries for " + std::to_string(n) + " owned particles");
-  if (!c.types.empty() && static_cast<int>(c.types.size()) != n)
-    throw core::Error("DemSolver::change_particles: types has " + std::to_string(c.types.size()) +
-                      " entries for " + std::to_string(n) + " owned particles");
+  auto check_size = [n](const char* what, std::size_t size) {  // each field: one entry per owned particle, or none
+    if (size != 0 && static_cast<int>(size) != n)
+      throw core::Error(std::string("DemSolver::change_particles: ") + what + " has " + std::to_string(size) +
+                        " entries for " + std::to_string(n) + " owned particles");
+  };
+  check_size("flags", c.flags.size());
+  check_size("types", c.types.size());
+  check_size("remove", c.remove.size());
+  check_size("radii", c.radii.size());
+  check_size("tags", c.tags.size());
   for (std::size_t i = 0; i < c.types.size(); ++i)
     if (c.types[i] < 0 || c.types[i] >= cfg_.materials.n_types())
       throw InputError("particles[id=" + std::to_string(p_.id[i]) + "].type", std::to_string(c.types[i]),
                        "[0, " + std::to_string(cfg_.materials.n_types() - 1) + "]", "-");
-  if (!c.remove.empty() && static_cast<int>(c.remove.size()) != n)
-    throw core::Error("DemSolver::change_particles: remove has " + std::to_string(c.remove.size()) +
-                      " entries for " + std::to_string(n) + " owned particles");
-  if (!c.radii.empty() && static_cast<int>(c.radii.size()) != n)
-    throw core::Error("DemSolver::change_particles: radii has " + std::to_string(c.radii.size()) +
-                      " entries for " + std::to_string(n) + " owned particles");
-  if (!c.tags.empty() && static_cast<int>(c.tags.size()) != n)
-    throw core::Error("DemSolver::change_particles: tags has " + std::to_string(c.tags.size()) +
-                      " entries for " + std::to_string(n) + " owned particles");
   for (std::size_t i = 0; i < c.radii.size(); ++i)
     if (!(c.radii[i] > 0.0) || !std::isfinite(c.radii[i]))
       throw InputError("particles[id=" + std::to_string(p_.id[i]) + "].radius", to_str(c.radii[i]), "> 0", "m");
