@@ -52,12 +52,34 @@ inline double half_last_digit(const std::string& s) {
 
 }  // namespace gf::coupling::test
 
+#include "grainflow/cfd/vans_solver.hpp"
 #include "grainflow/core/rng.hpp"
 #include "grainflow/dem/particle_store.hpp"
 #include "grainflow/grid/block_field.hpp"
 #include "grainflow/parallel/decomposition.hpp"
 
 namespace gf::coupling::test {
+
+// Water (case-settling §2) with the modified pressure and no gravity, every side of type `side`.
+inline cfd::VansConfig water_config(cfd::VansModel model, cfd::BcType side) {
+  cfd::VansConfig fc;
+  fc.rho_f = kRhoF;
+  fc.nu_f = kNu;
+  fc.model = model;
+  fc.pressure = cfd::PressureForm::modified;
+  fc.gravity = {0, 0, 0};
+  for (auto& b : fc.bc) b.type = side;
+  return fc;
+}
+
+// The same in a laterally periodic column with a uniform inflow U [m/s] through z_lo and an outlet at z_hi.
+inline cfd::VansConfig inflow_column_config(cfd::VansModel model, double U) {
+  cfd::VansConfig fc = water_config(model, cfd::BcType::periodic);
+  fc.bc[4].type = cfd::BcType::inlet;
+  fc.bc[4].velocity = {0, 0, U};
+  fc.bc[5].type = cfd::BcType::outlet;
+  return fc;
+}
 
 struct P {
   core::Vec3 x, v;

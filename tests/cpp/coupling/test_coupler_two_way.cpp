@@ -32,13 +32,7 @@ double run(CouplingScheme scheme, double& v_end, double& P_f_over_P0) {
   const double m_p = kRhoP * Vp, v0 = 0.05;
   dem.particles().add(0, 0, d / 2, m_p, {0.43 * n * h, 0.51 * n * h, 0.47 * n * h}, {v0, 0, 0}, {});
   dem.setup();
-  cfd::VansConfig fc;
-  fc.rho_f = kRhoF;
-  fc.nu_f = kNu;
-  fc.model = cfd::VansModel::B;
-  fc.pressure = cfd::PressureForm::modified;
-  fc.gravity = {0, 0, 0};
-  for (auto& b : fc.bc) b.type = cfd::BcType::periodic;
+  cfd::VansConfig fc = water_config(cfd::VansModel::B, cfd::BcType::periodic);
   const int N = 5;
   fc.dt = N * dcfg.dt;
   cfd::VansSolver fluid(dc, comm, fc);

@@ -87,16 +87,7 @@ BedResult run_bed(const std::vector<core::Vec3>& bed, double U, cfd::VansModel m
   for (std::size_t i = 0; i < bed.size(); ++i)
     dem.particles().add(std::int64_t(i), 0, r, m, bed[i], {}, {}, dem::kFrozen | dem::kNoContacts);
   dem.setup();
-  cfd::VansConfig fc;
-  fc.rho_f = kRhoF;
-  fc.nu_f = kNu;
-  fc.model = model;
-  fc.pressure = cfd::PressureForm::modified;
-  fc.gravity = {0, 0, 0};
-  for (int s = 0; s < 4; ++s) fc.bc[s].type = cfd::BcType::periodic;
-  fc.bc[4].type = cfd::BcType::inlet;
-  fc.bc[4].velocity = {0, 0, U};
-  fc.bc[5].type = cfd::BcType::outlet;
+  cfd::VansConfig fc = inflow_column_config(model, U);
   fc.dt = dcfg.dt;
   cfd::VansSolver fluid(dc, comm, fc);
   CouplerConfig cfg;

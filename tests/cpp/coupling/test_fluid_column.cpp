@@ -16,16 +16,7 @@ TEST(FluidColumn, OneByOneLateralGridConverges) {
   const double U = 0.01, h = 2e-3;
   const auto g = grid::Grid::uniform({0, 0, 0}, {h, h, 8 * h}, {1, 1, 8});
   const auto dc = parallel::Decomposition::uniform(g, {true, true, false}, {1, 1, 1}, 1);
-  cfd::VansConfig fc;
-  fc.rho_f = kRhoF;
-  fc.nu_f = kNu;
-  fc.model = cfd::VansModel::B;
-  fc.pressure = cfd::PressureForm::modified;
-  fc.gravity = {0, 0, 0};
-  for (int s = 0; s < 4; ++s) fc.bc[s].type = cfd::BcType::periodic;
-  fc.bc[4].type = cfd::BcType::inlet;
-  fc.bc[4].velocity = {0, 0, U};
-  fc.bc[5].type = cfd::BcType::outlet;
+  cfd::VansConfig fc = inflow_column_config(cfd::VansModel::B, U);
   fc.dt = 1e-3;
   cfd::VansSolver fluid(dc, comm, fc);
   for (int n = 0; n < 20; ++n) ASSERT_NO_THROW(fluid.step()) << "step " << n;

@@ -104,13 +104,7 @@ Result run(const Variant& var) {
         dem.particles().add(id++, 0, r, kRhoP * sphere_volume(2 * r), x, v, {});
       }
   dem.setup();
-  cfd::VansConfig fc;
-  fc.rho_f = kRhoF;
-  fc.nu_f = kNu;
-  fc.model = var.model;
-  fc.pressure = cfd::PressureForm::modified;
-  fc.gravity = {0, 0, 0};
-  for (auto& b : fc.bc) b.type = cfd::BcType::wall;
+  cfd::VansConfig fc = water_config(var.model, cfd::BcType::wall);
   if (var.periodic_x) fc.bc[0].type = fc.bc[1].type = cfd::BcType::periodic;
   const int N = 25;
   fc.dt = N * dcfg.dt;
