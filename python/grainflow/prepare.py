@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from grainflow.analysis.packing import packing_summary
+from grainflow.insertion import FLAG_FROZEN
 
 __all__ = ["PreparationError", "prepare", "write_packing_csv"]
 
@@ -144,7 +145,7 @@ def prepare(sim, out: Path | str | None = None, *, log=None) -> dict:
         else:  # delete, freeze
             x = np.asarray(sim.particles.x, float)
             sel = _select(st, x)
-            frozen_now = (np.asarray(sim.particles.flags).astype(np.int64) & 1) != 0
+            frozen_now = _frozen(sim)
             n_before = sim.engine.n_global
             if kind == "delete":
                 if st.get("only_mobile", True):
@@ -181,6 +182,11 @@ def prepare(sim, out: Path | str | None = None, *, log=None) -> dict:
     return summary
 
 
+def _frozen(sim) -> np.ndarray:
+    """Whether each owned particle is frozen."""
+    return (np.asarray(sim.particles.flags).astype(np.int64) & FLAG_FROZEN) != 0
+
+
 def _mark_layers(sim, st: dict) -> int:
     """Tags the selected owned particles by layer, 1 + floor((z − z0)/thickness); even-numbered layers take
     ``alternate_material`` and grow by ``alternate_diameter_increase`` where given. Returns the count (one
@@ -188,7 +194,7 @@ def _mark_layers(sim, st: dict) -> int:
     x = np.asarray(sim.particles.x, float)
     sel = _select(st, x)
     if st.get("only_mobile", True):
-        sel &= (np.asarray(sim.particles.flags).astype(np.int64) & 1) == 0
+        sel &= ~_frozen(sim)
     z0, h = float(st["z0"]), float(st["layer_thickness"])
     sel &= x[:, 2] >= z0
     layer = 1 + np.floor((x[:, 2] - z0) / h).astype(np.int64)
