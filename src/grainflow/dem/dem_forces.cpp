@@ -77,10 +77,10 @@ struct BatchInput {
   const double* __restrict rad;
   const double* __restrict inv_r;
   const PairMaterial* __restrict pmt;
-  const DemSolver::PairIJ* __restrict ij;
+  const PairIJ* __restrict ij;
   const int* __restrict tp;
   const double* __restrict I_r;
-  DemSolver::Pair* __restrict pairs;
+  Pair* __restrict pairs;
 };
 
 // The kernel over one gathered batch: no branches, no calls but sqrt, unit
@@ -112,7 +112,7 @@ void batch_kernel(const BatchInput& in, PairBatch& b, int nb, const PairMaterial
       pm.mu_r = b.mu_r[l];
     }
     const int i = b.i[l], j = b.j[l], k = b.k[l];
-    const DemSolver::Pair& q = in.pairs[k];
+    const Pair& q = in.pairs[k];
     Vec3 xi = q.xi;
     Vec3 M = q.M;
     const ContactResult c = contact_kernel<kRoll, kCap>(
@@ -159,7 +159,7 @@ void run_batch(const BatchInput& in, int nb, const PairMaterial& pm0, const Cont
   }
   batch_kernel<kRoll, kCap, true, kUniform>(in, b, nb, pm0, fl, dt);
   for (int l = 0; l < nb; ++l) {
-    DemSolver::Pair& q = in.pairs[b.k[l]];
+    Pair& q = in.pairs[b.k[l]];
     q.xi = {b.xix[l], b.xiy[l], b.xiz[l]};
     q.M = {b.Mx[l], b.My[l], b.Mz[l]};
   }
@@ -173,7 +173,7 @@ void run_scalar(const BatchInput& in, const int* touch, int nb, const ContactFla
   for (int l = 0; l < nb; ++l) {
     const int k = touch[l];
     const int i = in.ij[k].i, j = in.ij[k].j;
-    DemSolver::Pair& q = in.pairs[k];
+    Pair& q = in.pairs[k];
     const Vec3 d = in.x[i] - in.x[j];
     const double r2 = norm2(d);
     const double rsum = in.rad[i] + in.rad[j];
@@ -240,16 +240,16 @@ void DemSolver::force_loop(bool update) {
   const double dt = cfg_.dt;
   std::int64_t n_contacts = 0;
   double max_ov = 0.0;
-  const Vec3 zero{};
 
-  Pair* __restrict pairs = pairs_.data();
-  const PairIJ* __restrict ij = pair_ij_.data();
-  const int* __restrict tp = pair_tp_.data();
-  const int np = static_cast<int>(pairs_.size());
-  touching_.resize(np);
-  int* __restrict touch = touching_.data();
+  Pair* __restrict pairs = list_.pairs().data();
+  const PairIJ* __restrict ij = list_.pair_ij().data();
+  const int* __restrict tp = list_.pair_tp().data();
+  const int np = static_cast<int>(list_.size());
+  std::vector<int>& touching = list_.touching_scratch();
+  touching.resize(np);
+  int* __restrict touch = touching.data();
   int n_touch = 0;
-  const BatchInput in{x, v, w, rad, inv_radius_.data(), pmt, ij, tp, pair_Ir_.data(), pairs};
+  const BatchInput in{x, v, w, rad, list_.inv_radius().data(), pmt, ij, tp, list_.pair_Ir().data(), pairs};
   // One type pair in the whole list (a single material): its constants are
   // not gathered per pair.
   // (Either every entry of the type-pair table has the same constants, or
@@ -437,81 +437,11 @@ void DemSolver::force_loop(bool update) {
     n_contacts += nc;
   }
   // history_lifetime = contact: an open pair forgets its history (§1.5 step
-  // 6). Pairs that were touching at the previous evaluation and are not now
-  // are the only candidates (the contacts above never read them). until_rebuild
-  // (LIGGGHTS 3.8, README F5): the history stays until the next rebuild
-  // drops it (save_histories).
-  if (cfg_.contact.history_lifetime == HistoryLifetime::contact) {
-    int a = 0;
-    for (int p = 0; p < n_touch_prev_; ++p) {
-      const int k = touch_prev_[p];
-      while (a < n_touch && touch[a] < k) ++a;
-      if (a < n_touch && touch[a] == k) continue;
-      pairs[k].xi = zero;
-      pairs[k].M = zero;
-    }
-  }
-  touch_prev_.assign(touch, touch + n_touch);
-  n_touch_prev_ = n_touch;
+  // 6). until_rebuild (LIGGGHTS 3.8, README F5): the history stays until the
+  // next rebuild drops it (NeighborList::save_histories).
+  list_.close_evaluation(touch, n_touch, cfg_.contact.history_lifetime == HistoryLifetime::contact);
 
-  const int nt = cfg_.materials.n_types();
-  const int* type = p_.type.data();
-  MeshContact* __restrict mc = mesh_scratch_.data();
-  const int* __restrict cand = mesh_cand_.data();
-  for (WallPair& q : wall_pairs_) {
-    const int i = q.i;
-    const Wall& W = walls_[q.w];
-    if (W.shape == Wall::Shape::mesh) {
-      // Distinct contacts with the mesh (wall.hpp mesh_contacts); the merge
-      // tolerance 1e-9 r is far below any contact-point separation that
-      // matters and far above the rounding of points computed from
-      // different triangles.
-      const int nc = mesh_contacts(W, cand + q.cand_begin, q.cand_end - q.cand_begin, x[i], rad[i], 1e-9 * rad[i], mc);
-      if (nc == 0) {  // separated: the history is cleared (as for the other walls)
-        q.xi = zero;
-        q.M = zero;
-        continue;
-      }
-      int deepest = 0;
-      for (int a = 1; a < nc; ++a)
-        if (mc[a].dist < mc[deepest].dist) deepest = a;
-      const PairMaterial& pm = pmt[type[i] * nt + W.type];
-      for (int a = 0; a < nc; ++a) {
-        const double dist = mc[a].dist;
-        const double delta = rad[i] - dist;
-        const double c_i = rad[i] - 0.5 * delta;  // LIGGGHTS 3.8 wall lever arm (§1.7)
-        Vec3 xi_tmp, M_tmp;
-        Vec3& xi = a == deepest ? q.xi : xi_tmp;
-        Vec3& M = a == deepest ? q.M : M_tmp;
-        const ContactResult c = contact_kernel_w<kRoll, kCap>(pm, fl, rad[i], p_.mass[i], q.I_r, mc[a].n, delta, c_i,
-                                                              0.0, v[i] - W.vel, w[i], zero,
-                                                              wall_rolling_spin(w[i], c_i, dist), dt, update, xi, M);
-        f[i] += c.F_i;
-        T[i] += c.T_i;
-        ++n_contacts;
-        max_ov = std::max(max_ov, delta / rad[i]);
-      }
-      continue;
-    }
-    double dist;
-    Vec3 n;
-    if (!wall_distance(W, x[i], dist, n) || dist > rad[i]) {  // contact for dist ≤ r (README F8)
-      q.xi = zero;
-      q.M = zero;
-      continue;
-    }
-    const double delta = rad[i] - dist;
-    const double c_i = rad[i] - 0.5 * delta;  // LIGGGHTS 3.8 wall lever arm (§1.7)
-    const double m_i = p_.mass[i];
-    const ContactResult c =
-        contact_kernel_w<kRoll, kCap>(pmt[type[i] * nt + W.type], fl, rad[i], m_i, q.I_r, n, delta, c_i, 0.0,
-                                      v[i] - W.vel, w[i], zero, wall_rolling_spin(w[i], c_i, dist), dt, update, q.xi,
-                                      q.M);
-    f[i] += c.F_i;
-    T[i] += c.T_i;
-    ++n_contacts;
-    max_ov = std::max(max_ov, delta / rad[i]);
-  }
+  n_contacts += walls_.add_forces<kRoll, kCap>(p_, pmt, fl, dt, update, max_ov);
   n_contacts_local_ = n_contacts;
   max_overlap_local_ = max_ov;
 }
@@ -520,7 +450,7 @@ void DemSolver::collect_close_pairs() {
   close_pairs_.clear();
   const Vec3* x = p_.x.data();
   const double* rad = p_.radius.data();
-  for (const PairIJ& q : pair_ij_) {
+  for (const PairIJ& q : list_.pair_ij()) {
     const Vec3 d = x[q.i] - x[q.j];
     const double dist = norm(d);
     const double gap = dist - rad[q.i] - rad[q.j];

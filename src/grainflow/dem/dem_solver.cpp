@@ -1,6 +1,7 @@
-// DemSolver: construction, input and time-step checks, the velocity-Verlet
-// step, diagnostics and restart state. Neighbour lists, ghosts and the force
-// loops are in dem_neighbor.cpp and dem_forces.cpp.
+// DemSolver: construction, input and time-step checks, the step and the
+// rebuild sequence over the rooms (neighbour list, contact history, walls,
+// ghosts, integrator), particle edits, diagnostics and restart state. The
+// pair force loop is in dem_forces.cpp.
 #include "grainflow/dem/dem_solver.hpp"
 
 #include <algorithm>
@@ -22,7 +23,13 @@ using core::InputError;
 using core::to_str;
 
 DemSolver::DemSolver(DemConfig config, const parallel::Decomposition& decomp, const parallel::Comm& comm)
-    : cfg_(std::move(config)), decomp_(decomp), comm_(comm) {
+    : cfg_(std::move(config)),
+      decomp_(decomp),
+      comm_(comm),
+      walls_(cfg_.materials.n_types()),
+      history_(cfg_.history_slots),
+      ghosts_(decomp, comm),
+      integrator_(cfg_.dt, cfg_.added_mass_density) {
   core::require_positive("dem.dt", cfg_.dt, "s");
   core::require_positive("dem.v_impact", cfg_.v_impact, "m/s");
   core::require_positive("dem.max_overlap_fraction", cfg_.max_overlap_fraction, "-");
@@ -43,88 +50,22 @@ DemSolver::DemSolver(DemConfig config, const parallel::Decomposition& decomp, co
   flags_ = ContactFlags::from(cfg_.contact);
 }
 
-// A wall's material index and the time it is added (before setup()).
-void DemSolver::check_new_wall(const std::string& key, int type) const {
-  if (type < 0 || type >= cfg_.materials.n_types())
-    throw InputError(key + ".type", std::to_string(type),
-                     "[0, " + std::to_string(cfg_.materials.n_types() - 1) + "]", "-");
-  if (ready_) throw core::Error("DemSolver: walls must be added before setup()");
-}
-
 int DemSolver::add_plane_wall(const Vec3& point, const Vec3& normal, int type, WallMotion motion) {
-  const std::string key = "walls[" + std::to_string(walls_.size()) + "]";
-  const double nn = core::norm(normal);
-  if (!(nn > 0.0) || !std::isfinite(nn)) throw InputError(key + ".normal", "|n| = " + to_str(nn), "> 0", "-");
-  check_new_wall(key, type);
-  Wall w;
-  w.shape = Wall::Shape::plane;
-  w.point = point;
-  w.normal = normal / nn;
-  w.type = type;
-  w.motion = std::move(motion);
-  walls_.push_back(w);
-  return static_cast<int>(walls_.size()) - 1;
+  return walls_.add_plane(point, normal, type, std::move(motion));
 }
 
 int DemSolver::add_rect_wall(const Vec3& origin, const Vec3& edge_a, const Vec3& edge_b, int type, bool two_sided,
                              WallMotion motion) {
-  const std::string key = "walls[" + std::to_string(walls_.size()) + "]";
-  const double la = core::norm(edge_a), lb = core::norm(edge_b);
-  if (!(la > 0.0)) throw InputError(key + ".edge_a", "|a| = " + to_str(la), "> 0", "m");
-  if (!(lb > 0.0)) throw InputError(key + ".edge_b", "|b| = " + to_str(lb), "> 0", "m");
-  if (std::fabs(dot(edge_a, edge_b)) > 1e-9 * la * lb)
-    throw InputError(key + ".edge_b", "a·b = " + to_str(dot(edge_a, edge_b)), "perpendicular to edge_a", "m^2");
-  const int id = add_plane_wall(origin, cross(edge_a, edge_b), type, std::move(motion));
-  Wall& w = walls_.back();
-  w.shape = Wall::Shape::rectangle;
-  w.edge_a = edge_a;
-  w.edge_b = edge_b;
-  w.two_sided = two_sided;
-  return id;
+  return walls_.add_rect(origin, edge_a, edge_b, type, two_sided, std::move(motion));
 }
 
 int DemSolver::add_mesh_wall(std::vector<Triangle> tris, int type, bool two_sided, WallMotion motion) {
-  const std::string key = "walls[" + std::to_string(walls_.size()) + "]";
-  if (tris.empty()) throw InputError(key + ".triangles", "[]", "at least one triangle", "-");
-  check_new_wall(key, type);
-  Wall w;
-  w.shape = Wall::Shape::mesh;
-  w.type = type;
-  w.two_sided = two_sided;
-  w.motion = std::move(motion);
-  w.tri_n.resize(tris.size());
-  w.box_lo = w.box_hi = tris[0].v[0];
-  for (std::size_t k = 0; k < tris.size(); ++k) {
-    for (int c = 0; c < 3; ++c)
-      for (int d = 0; d < 3; ++d) {
-        if (!std::isfinite(tris[k].v[c][d]))
-          throw InputError(key + ".triangles[" + std::to_string(k) + "]", to_str(tris[k].v[c][d]), "finite", "m");
-        w.box_lo[d] = std::min(w.box_lo[d], tris[k].v[c][d]);
-        w.box_hi[d] = std::max(w.box_hi[d], tris[k].v[c][d]);
-      }
-    if (!triangle_normal(tris[k], w.tri_n[k]))
-      throw InputError(key + ".triangles[" + std::to_string(k) + "]", "degenerate",
-                       "area > 1e-12 x longest edge^2", "m^2");
-  }
-  w.tris = std::move(tris);
-  walls_.push_back(std::move(w));
-  return static_cast<int>(walls_.size()) - 1;
+  return walls_.add_mesh(std::move(tris), type, two_sided, std::move(motion));
 }
 
 int DemSolver::add_mesh_wall(const std::vector<Vec3>& vertices, const std::vector<int>& indices, int type,
                              bool two_sided, WallMotion motion) {
-  const std::string key = "walls[" + std::to_string(walls_.size()) + "]";
-  if (indices.size() % 3 != 0)
-    throw InputError(key + ".indices", "size " + std::to_string(indices.size()), "a multiple of 3", "-");
-  std::vector<Triangle> tris(indices.size() / 3);
-  for (std::size_t k = 0; k < indices.size(); ++k) {
-    const int v = indices[k];
-    if (v < 0 || v >= static_cast<int>(vertices.size()))
-      throw InputError(key + ".indices[" + std::to_string(k) + "]", std::to_string(v),
-                       "[0, " + std::to_string(static_cast<long>(vertices.size()) - 1) + "]", "-");
-    tris[k / 3].v[k % 3] = vertices[v];
-  }
-  return add_mesh_wall(std::move(tris), type, two_sided, std::move(motion));
+  return walls_.add_mesh(vertices, indices, type, two_sided, std::move(motion));
 }
 
 void DemSolver::set_close_pair_cutoff(double gap) {
@@ -226,17 +167,11 @@ void DemSolver::setup() {
     throw InputError("coupling.close_pair_cutoff", to_str(close_cutoff_), "<= dem.skin = " + to_str(skin_), "m",
                      "the Verlet list only holds pairs closer than the skin");
   check_time_step();
+  walls_.lock();
   update_walls(time());
   rebuild();
   compute_forces(false);  // set-up evaluation: no history update (§1.5 step 2)
   ready_ = true;
-}
-
-void DemSolver::update_walls(double t) {
-  for (Wall& w : walls_) {
-    w.offset = w.motion.displacement(wall_motion_ ? t : 0.0);
-    w.vel = wall_motion_ ? w.motion.velocity_at(t) : Vec3{};
-  }
 }
 
 void DemSolver::set_wall_motion(bool on) {
@@ -258,17 +193,38 @@ bool DemSolver::migrate_strays() {
   return true;
 }
 
+void DemSolver::rebuild() {
+  save_histories();
+  relayout();
+}
+
+// The histories of the pairs, then of the walls, into the slots of the owned
+// particles (indexed like p_).
+void DemSolver::save_histories() {
+  list_.save_histories(p_, history_);
+  walls_.save_histories(p_, history_);
+}
+
+// Particles whose centre left this rank's blocks go to their new owner with
+// their history slots (spec physics.md §2.1 step 3), the owned particles are
+// sorted by cell, the ghosts rebuilt, and the lists read the histories back.
 void DemSolver::relayout() {
   p_.clear_ghosts();
   if (has_domain_) {
     remove_escaped();
     for (int i = 0; i < p_.n_local; ++i) p_.x[i] = decomp_.wrap(p_.x[i]);
-    migrate();
+    ghosts_.migrate(p_, history_, step_);
   }
-  sort_by_cell();
-  build_ghosts();
+  sort_by_cell(p_, history_, skin_);
+  ghosts_.build(p_, has_domain_, skin_);
   build_lists();
   ++n_rebuilds_;
+}
+
+void DemSolver::build_lists() {
+  list_.build(p_, skin_, cfg_.materials.n_types(), cfg_.contact.frozen_mass, history_);
+  walls_.build(p_, skin_, history_);
+  integrator_.refresh(p_);
 }
 
 // The removing boundary (case-column-collapse §4 step 1): an owned particle
@@ -302,27 +258,7 @@ void DemSolver::remove_escaped() {
 // Removes owned particles (no ghosts present) and, when they are filled
 // (between save_histories() and the list build), their history slots.
 void DemSolver::remove_owned(const std::vector<char>& remove) {
-  const int n = p_.n_local;
-  const int K = cfg_.history_slots;
-  if (static_cast<int>(slot_count_.size()) == n) {
-    int k = 0;
-    for (int i = 0; i < n; ++i) {
-      if (remove[i]) continue;
-      if (k != i) {
-        slot_count_[k] = slot_count_[i];
-        for (int c = 0; c < slot_count_[i]; ++c) {
-          slot_key_[std::size_t(k) * K + c] = slot_key_[std::size_t(i) * K + c];
-          slot_xi_[std::size_t(k) * K + c] = slot_xi_[std::size_t(i) * K + c];
-          slot_M_[std::size_t(k) * K + c] = slot_M_[std::size_t(i) * K + c];
-        }
-      }
-      ++k;
-    }
-    slot_count_.resize(k);
-    slot_key_.resize(std::size_t(k) * K);
-    slot_xi_.resize(std::size_t(k) * K);
-    slot_M_.resize(std::size_t(k) * K);
-  }
+  if (history_.size() == p_.n_local) history_.remove_if(remove);
   p_.remove_if(remove);
 }
 
@@ -349,7 +285,7 @@ void DemSolver::change_particles(ParticleChange c) {
   if (ready_) {
     save_histories();  // slots of the owned particles, indexed like p_
   } else {
-    slot_count_.clear();
+    history_.clear();
   }
   p_.clear_ghosts();
   for (std::size_t i = 0; i < c.flags.size(); ++i) p_.flags[i] = c.flags[i];
@@ -365,7 +301,6 @@ void DemSolver::change_particles(ParticleChange c) {
     p_.mass[i] = rho * (4.0 / 3.0) * kPi * r * r * r;  // as sim::Simulation::insert
   }
   if (!c.remove.empty()) remove_owned(c.remove);
-  const int K = cfg_.history_slots;
   const ParticleStore& a = c.added;
   for (int k = 0; k < a.n_local; ++k) {
     p_.add(a.id[k], a.type[k], a.radius[k], a.mass[k], a.x[k], a.v[k], a.omega[k], a.flags[k],
@@ -376,10 +311,7 @@ void DemSolver::change_particles(ParticleChange c) {
   ++p_.generation;
   if (!ready_) return;
   // New particles start with empty history slots; the checks of setup() apply to them too.
-  slot_count_.resize(p_.n_local, 0);
-  slot_key_.resize(std::size_t(p_.n_local) * K);
-  slot_xi_.resize(std::size_t(p_.n_local) * K);
-  slot_M_.resize(std::size_t(p_.n_local) * K);
+  history_.resize(p_.n_local);
   for (int i = p_.n_local - a.n_local; i < p_.n_local; ++i) check_particle(i);
   if (!c.radii.empty())
     for (int i = 0; i < p_.n_local - a.n_local; ++i) check_particle(i);
@@ -403,49 +335,12 @@ int DemSolver::loop_threads() const {
 // particle or a wall moved more than skin/2 since the last rebuild.
 bool DemSolver::need_rebuild_local() const {
   const double lim2 = 0.25 * skin_ * skin_;  // moved more than skin/2 (spec §2.2)
-  bool flag = false;
-  const int n = p_.n_local;
-  const Vec3* x = p_.x.data();
-  const Vec3* xr = x_ref_.data();
-  double m2 = 0.0;
-  // max is exact in any order: the result is independent of the thread count
-#if defined(GF_HAVE_OPENMP)
-#pragma omp parallel for if (n >= kThreadedLoopMin) num_threads(loop_threads()) reduction(max : m2) schedule(static)
-#endif
-  for (int i = 0; i < n; ++i) m2 = std::max(m2, norm2(x[i] - xr[i]));
-  flag = m2 > lim2;
-  for (std::size_t k = 0; k < walls_.size() && !flag; ++k)
-    flag = norm2(walls_[k].offset - wall_ref_offset_[k]) > lim2;
-  return flag;
-}
-
-// Velocity Verlet as LIGGGHTS fix nve/sphere (spec physics.md §2.1).
-void DemSolver::half_kick(bool drift) {
-  const int n = p_.n_local;
-  const double dt = cfg_.dt;
-  Vec3* __restrict x = p_.x.data();
-  Vec3* __restrict v = p_.v.data();
-  Vec3* __restrict w = p_.omega.data();
-  const Vec3* __restrict f = p_.f.data();
-  const Vec3* __restrict T = p_.torque.data();
-  const double* __restrict hm = half_dt_over_m_.data();
-  const double* __restrict hI = half_dt_over_I_.data();
-  const std::uint8_t* __restrict fl = p_.flags.data();
-  // each particle on its own: the result is independent of the thread count
-#if defined(GF_HAVE_OPENMP)
-#pragma omp parallel for if (n >= kThreadedLoopMin) num_threads(loop_threads()) schedule(static)
-#endif
-  for (int i = 0; i < n; ++i) {
-    if (fl[i] & kFrozen) continue;  // frozen: not integrated (§1.7)
-    v[i] += f[i] * hm[i];
-    w[i] += T[i] * hI[i];
-    if (drift) x[i] += v[i] * dt;
-  }
+  return list_.moved_beyond(p_, lim2, loop_threads()) || walls_.moved_beyond(lim2);
 }
 
 void DemSolver::step() {
   if (!ready_) throw core::Error("DemSolver::step called before setup() or load_state()");
-  half_kick(true);                       // §2.1 steps 1 and 2
+  integrator_.half_kick(p_, true, loop_threads());   // §2.1 steps 1 and 2
   ++step_;
   update_walls(time());
   // §2.1 step 3. On several ranks the ghost update and the (global) rebuild
@@ -454,26 +349,11 @@ void DemSolver::step() {
   if (force_rebuild_) {
     force_rebuild_ = false;
     rebuild();
-  } else if (update_ghosts(need_rebuild_local())) {
+  } else if (ghosts_.update(p_, need_rebuild_local())) {
     rebuild();
   }
-  compute_forces(true);                  // §2.1 step 4
-  half_kick(false);                      // §2.1 step 5
-}
-
-// Δt/(2m) and Δt/(2I) of the owned particles (0 for rotation-locked ones),
-// recomputed whenever the particle order changes.
-void DemSolver::refresh_integration_factors() {
-  const int n = p_.n_local;
-  const double h = 0.5 * cfg_.dt;
-  half_dt_over_m_.resize(n);
-  half_dt_over_I_.resize(n);
-  for (int i = 0; i < n; ++i) {
-    const double r = p_.radius[i];
-    half_dt_over_m_[i] = h / (p_.mass[i] + cfg_.added_mass_density * (4.0 / 3.0) * kPi * r * r * r);  // §10.4
-    half_dt_over_I_[i] =
-        (p_.flags[i] & kFixedRotation) ? 0.0 : h / (0.4 * p_.mass[i] * p_.radius[i] * p_.radius[i]);
-  }
+  compute_forces(true);                              // §2.1 step 4
+  integrator_.half_kick(p_, false, loop_threads());  // §2.1 step 5
 }
 
 KineticEnergy DemSolver::kinetic_energy() const {
@@ -498,9 +378,10 @@ std::vector<std::int64_t> DemSolver::particle_work() const {
     if (own_i) w[q.i] += own_j ? u / 2 : u;
     if (own_j) w[q.j] += own_i ? u / 2 : u;
   };
-  for (const PairIJ& q : pair_ij_) add(q, kListPairWork);
-  for (int t = 0; t < n_touch_prev_; ++t) add(pair_ij_[touch_prev_[t]], kTouchPairWork);
-  for (const WallPair& q : wall_pairs_) w[q.i] += kListPairWork;
+  const std::vector<PairIJ>& ij = list_.pair_ij();
+  for (const PairIJ& q : ij) add(q, kListPairWork);
+  for (int t = 0; t < list_.n_touching(); ++t) add(ij[list_.touching()[t]], kTouchPairWork);
+  for (const WallPair& q : walls_.pairs()) w[q.i] += kListPairWork;
   return w;
 }
 
@@ -540,28 +421,21 @@ void DemSolver::save_state(core::ByteWriter& w) const {
   w.put(skin_);
   w.put(dt_rayleigh_);
   w.put(t_hertz_);
-  w.put<std::uint64_t>(walls_.size());
-  w.put_vector(wall_ref_offset_);
+  walls_.write_refs(w);
   w.put<std::int32_t>(p_.n_local);
   w.put_vector(p_.id); w.put_vector(p_.type); w.put_vector(p_.flags); w.put_vector(p_.radius);
   w.put_vector(p_.mass); w.put_vector(p_.x); w.put_vector(p_.v); w.put_vector(p_.omega);
   w.put_vector(p_.f); w.put_vector(p_.torque); w.put_vector(p_.f_ext); w.put_vector(p_.tag);
   w.put_vector(p_.v_couple);
-  w.put_vector(pairs_);
-  w.put_vector(pair_ij_);
-  w.put_vector(pair_tp_);
-  w.put_vector(pair_Ir_);
-  w.put_vector(inv_radius_);
-  w.put_vector(wall_pairs_);
-  w.put_vector(x_ref_);
-  w.put_vector(inv_mass_contact_);
-  w.put<std::uint64_t>(ghost_send_.size());
-  for (const auto& s : ghost_send_) w.put_vector(s);
-  w.put_vector(ghost_recv_count_);
+  // The rooms' pieces interleave in the order of format v5.
+  list_.write_pairs(w);
+  walls_.write_pairs(w);
+  list_.write_refs(w);
+  ghosts_.write(w);
   w.put(n_contacts_local_);
   w.put(max_overlap_local_);
-  w.put_vector(std::vector<int>(touch_prev_.begin(), touch_prev_.begin() + n_touch_prev_));
-  w.put_vector(mesh_cand_);
+  list_.write_touching(w);
+  walls_.write_candidates(w);
   w.put(n_removed_);
   w.put<std::uint8_t>(wall_motion_ ? 1 : 0);
 }
@@ -587,9 +461,7 @@ void DemSolver::load_state(core::ByteReader& r) {
   skin_ = r.get<double>();
   dt_rayleigh_ = r.get<double>();
   t_hertz_ = r.get<double>();
-  if (r.get<std::uint64_t>() != walls_.size())
-    throw core::Error("DemSolver::load_state: add the same walls before loading the state");
-  wall_ref_offset_ = r.get_vector<Vec3>();
+  walls_.read_refs(r);
   p_.n_local = r.get<std::int32_t>();
   p_.id = r.get_vector<std::int64_t>(); p_.type = r.get_vector<int>(); p_.flags = r.get_vector<std::uint8_t>();
   p_.radius = r.get_vector<double>(); p_.mass = r.get_vector<double>(); p_.x = r.get_vector<Vec3>();
@@ -597,27 +469,18 @@ void DemSolver::load_state(core::ByteReader& r) {
   p_.torque = r.get_vector<Vec3>(); p_.f_ext = r.get_vector<Vec3>(); p_.tag = r.get_vector<std::int32_t>();
   p_.v_couple = r.get_vector<Vec3>();
   ++p_.generation;
-  pairs_ = r.get_vector<Pair>();
-  pair_ij_ = r.get_vector<PairIJ>();
-  pair_tp_ = r.get_vector<int>();
-  pair_Ir_ = r.get_vector<double>();
-  inv_radius_ = r.get_vector<double>();
-  wall_pairs_ = r.get_vector<WallPair>();
-  refresh_pair_index();
-  x_ref_ = r.get_vector<Vec3>();
-  inv_mass_contact_ = r.get_vector<double>();
-  ghost_send_.resize(r.get<std::uint64_t>());
-  for (auto& s : ghost_send_) s = r.get_vector<GhostSend>();
-  ghost_recv_count_ = r.get_vector<int>();
+  list_.read_pairs(r);
+  walls_.read_pairs(r);
+  list_.read_refs(r);
+  ghosts_.read(r);
   n_contacts_local_ = r.get<std::int64_t>();
   max_overlap_local_ = r.get<double>();
-  touch_prev_ = r.get_vector<int>();  // pairs touching at the last evaluation (README F5)
-  n_touch_prev_ = static_cast<int>(touch_prev_.size());
-  mesh_cand_ = r.get_vector<int>();
-  mesh_scratch_.resize(mesh_cand_.size());
+  list_.read_touching(r);
+  walls_.read_candidates(r);
   n_removed_ = r.get<std::int64_t>();
   wall_motion_ = r.get<std::uint8_t>() != 0;
-  refresh_integration_factors();
+  integrator_.refresh(p_);
+  walls_.lock();
   update_walls(time());
   ready_ = true;
 }

@@ -1,10 +1,17 @@
 // gf::dem::DemSolver — soft-sphere DEM of one rank: Hertz–Mindlin contacts with
 // tangential history and rolling resistance (LIGGGHTS `pair gran model hertz
-// tangential history rolling_friction epsd2`), planar walls with prescribed
-// motion, velocity-Verlet integration as LIGGGHTS `fix nve/sphere`, binned
-// Verlet lists with a skin, periodic images and MPI neighbours as ghosts.
+// tangential history rolling_friction epsd2`), walls with prescribed motion,
+// velocity-Verlet integration as LIGGGHTS `fix nve/sphere`, binned Verlet
+// lists with a skin, periodic images and MPI neighbours as ghosts.
 // Equations: spec physics.md §1, §2; docs/models/contact/hertz.md,
 // docs/models/rolling/*.md.
+//
+// The solver orchestrates rooms with one job each (docs/decisions/0006):
+// NeighborList (pair list, rebuild criterion), ContactHistory (histories
+// across a rebuild), WallSet (walls, their list and forces), GhostExchange
+// (migration and ghosts over parallel/), Integrator (the Verlet kicks); the
+// pair contact loop is dem_forces.cpp, input checks, particle edits,
+// diagnostics and the restart state are here.
 //
 // Pairs: every pair with at least one owned particle is computed once per
 // rank, oriented by global id (lower id is "i"), so the two ranks that share a
@@ -28,10 +35,15 @@
 #include <vector>
 
 #include "grainflow/core/bytes.hpp"
+#include "grainflow/dem/contact_history.hpp"
+#include "grainflow/dem/ghost_exchange.hpp"
+#include "grainflow/dem/integrator.hpp"
 #include "grainflow/dem/materials.hpp"
+#include "grainflow/dem/neighbor_list.hpp"
 #include "grainflow/dem/particle_store.hpp"
 #include "grainflow/dem/rolling_kernel.hpp"
 #include "grainflow/dem/wall.hpp"
+#include "grainflow/dem/wall_set.hpp"
 #include "grainflow/parallel/comm.hpp"
 #include "grainflow/parallel/decomposition.hpp"
 
@@ -106,7 +118,7 @@ class DemSolver {
   // Same from vertices and triangle vertex indices (3 per triangle).
   int add_mesh_wall(const std::vector<Vec3>& vertices, const std::vector<int>& indices, int type,
                     bool two_sided = false, WallMotion motion = {});
-  const std::vector<Wall>& walls() const { return walls_; }
+  const std::vector<Wall>& walls() const { return walls_.walls(); }
 
   // Checks input and the time step (spec §1.8), builds the lists and
   // evaluates the initial forces without history update.
@@ -129,10 +141,10 @@ class DemSolver {
   std::int64_t rebuild_count() const { return n_rebuilds_; }
   // Wall time this rank spent in the per-step ghost exchange (waiting for its neighbours included) [s];
   // 0 on one rank. For load-balance diagnostics: compute time = step time − this.
-  double ghost_exchange_seconds() const { return comm_seconds_; }
+  double ghost_exchange_seconds() const { return ghosts_.seconds(); }
   // This rank's neighbour-list pairs and, at the last force evaluation, touching pairs (load diagnostics).
-  std::int64_t local_list_pairs() const { return static_cast<std::int64_t>(pair_ij_.size()); }
-  std::int64_t local_touching_pairs() const { return n_touch_prev_; }
+  std::int64_t local_list_pairs() const { return list_.size(); }
+  std::int64_t local_touching_pairs() const { return list_.n_touching(); }
   // Work of each owned particle (size n_local, current order) for load balancing, from the current lists and
   // the last force evaluation, in units of about 40 instructions of a step: a neighbour-list pair costs
   // kListPairWork (the touch test and gather, ≈ 80 instructions), split evenly between two owned
@@ -185,49 +197,29 @@ class DemSolver {
   void save_state(core::ByteWriter& w) const;
   void load_state(core::ByteReader& r);
 
-  // Neighbour pair k: indices in pair_ij_[k] (local, id[i] < id[j]), type
-  // pair in pair_tp_[k], EPSD rolling inertia in pair_Ir_[k], and this
-  // record (one cache line) with the constants and histories the contact
-  // arithmetic reads and writes.
-  struct alignas(64) Pair {
-    double R_eff;     // R* [m]
-    double m_eff;     // m* [kg]
-    Vec3 xi;          // tangential history [m]
-    Vec3 M;           // rolling history [N m]
-  };
-  struct PairIJ { int i, j; };
-  struct WallPair {
-    int i, w;
-    double I_r;
-    Vec3 xi;
-    Vec3 M;
-    int cand_begin, cand_end;  // mesh walls: candidate triangles mesh_cand_[cand_begin, cand_end)
-  };
+  // The rooms, read-only (tests, diagnostics).
+  const NeighborList& neighbor_list() const { return list_; }
+  const WallSet& wall_set() const { return walls_; }
+
+  // The list records (defined in neighbor_list.hpp and wall_set.hpp).
+  using Pair = dem::Pair;
+  using PairIJ = dem::PairIJ;
+  using WallPair = dem::WallPair;
 
  private:
   void check_input();
-  void check_particle(int i) const;
-  void check_new_wall(const std::string& key, int type) const;  // material index, before setup()  // owned particle i: type, radius, mass, finite state, inside the domain
+  void check_particle(int i) const;  // owned particle i: type, radius, mass, finite state, inside the domain
   void check_time_step();
-  void update_walls(double t);
+  void update_walls(double t) { walls_.update(t, wall_motion_); }
   bool need_rebuild_local() const;
   void rebuild();
   void relayout();              // rebuild() after save_histories(): wrap, remove, migrate, sort, ghosts, lists
   void remove_escaped();        // delete owned particles beyond a remove_outside face
   void remove_owned(const std::vector<char>& remove);  // owned particles and their history slots
   void save_histories();
-  void migrate();
-  void sort_by_cell();
-  void build_ghosts();
-  bool update_ghosts(bool vote);
   void build_lists();
-  void refresh_pair_index();
-  void refresh_integration_factors();
   void compute_forces(bool update_history);
-  // Velocity-Verlet half kick of v and ω (and, with drift, x += Δt v) of the
-  // owned, non-frozen particles (spec physics §2.1 steps 1–2 and 5).
-  void half_kick(bool drift);
-  int loop_threads() const;  // threads of half_kick and need_rebuild (dem.threads; 1 below kThreadedLoopMin)
+  int loop_threads() const;  // threads of the particle loops (dem.threads; 1 below kThreadedLoopMin)
   static constexpr int kThreadedLoopMin = 4096;
   void collect_close_pairs();
   template <RollingModel kRoll, CoulombCap kCap>
@@ -238,8 +230,11 @@ class DemSolver {
   const parallel::Comm& comm_;
   bool has_domain_ = false;
   ParticleStore p_;
-  std::vector<Wall> walls_;
-  std::vector<Vec3> wall_ref_offset_;  // wall offsets at the last list build [m]
+  WallSet walls_;
+  NeighborList list_;
+  ContactHistory history_;  // filled during a rebuild only
+  GhostExchange ghosts_;
+  Integrator integrator_;
   ContactFlags flags_;
   double skin_ = 0.0;
   double dt_rayleigh_ = 0.0, t_hertz_ = 0.0;
@@ -251,42 +246,11 @@ class DemSolver {
   std::int64_t n_removed_ = 0;  // global
   double close_cutoff_ = 0.0;
 
-  // Neighbour lists and their reference positions (owned particles).
-  std::vector<Pair> pairs_;
-  std::vector<WallPair> wall_pairs_;
-  std::vector<int> mesh_cand_;               // candidate triangles of the mesh wall pairs
-  std::vector<MeshContact> mesh_scratch_;    // force-loop scratch, sized at the list build
-  std::vector<Vec3> x_ref_;
-  std::vector<double> inv_mass_contact_;  // 1/m used in m*, 0 for frozen with frozen_mass = infinite [1/kg]
-  std::vector<double> half_dt_over_m_, half_dt_over_I_;  // Δt/(2m) [s/kg], Δt/(2I) [s/(kg m^2)], owned particles
-
-  // Ghost plan of the last build: each ghost is a copy of (rank, index) + shift.
-  struct GhostSend { int index; Vec3 shift; };
-  std::vector<std::vector<GhostSend>> ghost_send_;  // per destination rank
-  std::vector<int> ghost_recv_count_;               // per source rank, in arrival order
-
-  // History slots (used during a rebuild), n_local × history_slots.
-  std::vector<int> slot_count_;
-  std::vector<std::int64_t> slot_key_;
-  std::vector<Vec3> slot_xi_, slot_M_;
-
   // Diagnostics of the last force evaluation (this rank).
   std::int64_t n_contacts_local_ = 0;
   double max_overlap_local_ = 0.0;
   std::vector<ClosePair> close_pairs_;
-
-  // Force-loop scratch: indices of the touching pairs, now and at the
-  // previous evaluation (pairs that stopped touching lose their history).
-  std::vector<PairIJ> pair_ij_;     // local indices of pair k
-  std::vector<int> pair_tp_;        // type-pair index type_i * n_types + type_j
-  std::vector<double> pair_Ir_;     // EPSD rolling inertia [kg m^2]
-  std::vector<double> inv_radius_;  // 1 / r per particle (owned + ghosts) [1/m]
-  std::vector<int> touching_, touch_prev_;
-  // Per-step ghost update buffers (kept to avoid allocation) and its time.
-  std::vector<std::vector<char>> ghost_buf_send_, ghost_buf_recv_;
-  double comm_seconds_ = 0.0;
   std::vector<ContactResult> results_;  // per touching pair, threaded path
-  int n_touch_prev_ = 0;
 };
 
 }  // namespace gf::dem

@@ -1,9 +1,12 @@
 // gf::parallel particle ghosts and migration, independent of how a particle
 // is stored: callers give positions and get back who must receive which
 // particle (with the periodic shift to add), then pack bytes themselves and
-// send them with Comm::exchange.
+// send them with Comm::exchange (pack_raw / unpack_raw below write and read
+// the records).
 #pragma once
 
+#include <cstring>
+#include <type_traits>
 #include <vector>
 
 #include "grainflow/core/vec3.hpp"
@@ -35,5 +38,22 @@ std::vector<GhostSend> select_ghosts(const Decomposition& decomp, int my_rank, c
 // particle that left through a non-periodic side. The caller wraps the stored
 // position with Decomposition::wrap before packing it for the new owner.
 std::vector<int> migration_targets(const Decomposition& decomp, const core::Vec3* x, int n);
+
+// Appends the bytes of v to a message buffer / reads a value back and advances
+// p. Both ends run the same build, so the bytes need no conversion.
+template <class T>
+void pack_raw(std::vector<char>& b, const T& v) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  const char* p = reinterpret_cast<const char*>(&v);
+  b.insert(b.end(), p, p + sizeof(T));
+}
+template <class T>
+T unpack_raw(const char*& p) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  p += sizeof(T);
+  return v;
+}
 
 }  // namespace gf::parallel
