@@ -21,7 +21,7 @@ import sys
 from pathlib import Path
 
 import grainflow
-from grainflow.case import CaseError, load_case
+from grainflow.case import VOID_FRACTION_MODELS, CaseError, load_case
 
 __all__ = ["main"]
 
@@ -36,8 +36,12 @@ def _rank() -> int:
 
 
 def _cmd_check(args) -> int:
-    case = load_case(args.case)
+    from grainflow import _engine
+
+    case = load_case(args.case)  # also builds the engine's side of the case: what run refuses, check refuses
     print(case.describe())
+    for key, name in _engine.selected_models(case.to_dict()):
+        print(f"Selecting {key}: {name}")
     for w in case.warnings:
         print(f"warning: {w}")
     return 0
@@ -203,7 +207,7 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--gate", action="store_true",
                    help="the gated configuration of issue 6 (diffusion void fraction, correction off/on; 144 runs)")
     v.add_argument("--void-fraction", default="trilinear",
-                   choices=("centre", "divided", "trilinear", "diffusion"),
+                   choices=VOID_FRACTION_MODELS,
                    help="void-fraction model (diffusion: bandwidth 2 d_p)")
     v.add_argument("--correction", action="store_true", help="self-disturbance correction on")
     v.add_argument("--legacy", action="store_true",

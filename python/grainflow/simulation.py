@@ -175,10 +175,6 @@ def wall_motion(motion: dict, key: str):
     return e.WallMotion.piecewise(t_start, coeffs)
 
 
-def _not_available(key: str, value, what: str) -> CaseError:
-    return CaseError("<case>", [Problem(key, f"{key} = {value!r} is not supported: allowed {what}")])
-
-
 class Simulation:
     """A run being built or advanced on this rank.
 
@@ -196,197 +192,34 @@ class Simulation:
     >>> np.asarray(sim.particles.x).mean(axis=0)                       # doctest: +SKIP
     """
 
-    def __init__(self, case: Case | str | Path, *, out: str | Path | None = None):
+    def __init__(self, case: Case | str | Path, *, out: str | Path | None = None, insert: bool = True):
         if not isinstance(case, Case):
             case = load_case(case)
         self.case = case
         self.out = Path(out if out is not None else case["output"]["dir"])
-        self.base_dir = Path(case.source).parent if case.source and case.source != "<dict>" else Path.cwd()
+        self.base_dir = getattr(case, "base_dir", None) or (
+            Path(case.source).parent if case.source and case.source != "<dict>" else Path.cwd())
         e = _engine()
-        try:
-            self._check_supported()
-        except CaseError as err:  # name the case file in refusals raised below the schema
-            raise CaseError(case.source, err.problems) from None
         self.material_index = {m["name"]: i for i, m in enumerate(case["materials"])}
-        dem_cfg = self._dem_config(e)
-        dom = e.DomainConfig()
-        d = case["domain"]
-        dom.lo, dom.hi = [float(v) for v in d["lo"]], [float(v) for v in d["hi"]]
-        dom.cells = [int(v) for v in d["cells"]]
-        dom.periodic = [bool(v) for v in d["periodic"]]
-        dom.blocks = [int(v) for v in d["blocks"]]
-        dom.load_balance_every = int(d["load_balance_every"])
-        if d.get("stretching"):
-            dom.faces = [list(map(float, case.face_coordinates(a))) if any(s["axis"] == a for s in d["stretching"])
-                         else [] for a in "xyz"]
-        self._engine_sim = e.Simulation(dom, dem_cfg, int(case["simulation"]["seed"]))
-        self._engine_sim.set_last_good_base(str(self.out / "last_good"))
-        if case["cfd"].get("enabled"):
-            self._engine_sim.set_fluid(self._fluid_config(e))
+        # The engine builds its configuration from the resolved case itself (each layer reads its own keys);
+        # a value it refuses is reported against the case file like a schema problem.
+        data = case.to_dict()
+        stretched = {s["axis"] for s in case["domain"].get("stretching", [])}
+        faces = [list(map(float, case.face_coordinates(a))) if a in stretched else [] for a in "xyz"]
         try:
+            self._engine_sim = e.simulation_from_case(data, faces, log_models=insert)
+            #: (case key, registered name) of every model the engine selected, as in the run log.
+            self.models = dict(e.selected_models(data))
             self._add_walls(e)
+        except e.InputError as err:
+            raise CaseError(case.source, [Problem(getattr(err, "key", "case"), str(err))]) from None
         except CaseError as err:
             raise CaseError(case.source, err.problems) from None
-        self.n_inserted = self._insert()
+        self._engine_sim.set_last_good_base(str(self.out / "last_good"))
+        self.n_inserted = self._insert() if insert else 0
         self.particles = Particles(self)
 
     # --- building -------------------------------------------------------------------------------
-
-    def _check_supported(self) -> None:
-        c = self.case
-        if c["cfd"].get("enabled"):
-            self._check_supported_cfd()
-        for i, g in enumerate(c["insert"]):
-            if g.get("motion", {}).get("kind", "none") != "none":
-                raise _not_available(f"insert[{i}].motion.kind", g["motion"]["kind"],
-                                     "none in this version (prescribed-motion particle groups are planned)")
-
-    def _check_supported_cfd(self) -> None:
-        """Refuse the [cfd]/[coupling] values this version validates but cannot run yet."""
-        c = self.case
-        f, cp = c["cfd"], c["coupling"]
-        t_c = int(c["simulation"]["coupling_interval"]) * float(c["dem"]["dt"])
-        if f["dt_control"] != "fixed":
-            raise _not_available("cfd.dt_control", f["dt_control"], "fixed in this version (one fluid step of "
-                                 "fixed length per coupling interval)")
-        if abs(float(f["dt"]) - t_c) > 1e-12 * t_c:
-            raise _not_available("cfd.dt", f["dt"], f"coupling_interval × dem.dt = {t_c:g} s in this version "
-                                 "(one fluid step per coupling interval)")
-        if f["pressure_solver"]["kind"] != "pfmg_pcg":
-            raise _not_available("cfd.pressure_solver.kind", f["pressure_solver"]["kind"],
-                                 "pfmg_pcg in this version")
-        if int(c["domain"]["load_balance_every"]) > 0:
-            raise _not_available("domain.load_balance_every", c["domain"]["load_balance_every"],
-                                 "0 with cfd.enabled = true in this version (a coupled run keeps its blocks)")
-        if sum(1 for g in f["pressure_gradient"] if float(g) != 0.0) > 1:
-            raise _not_available("cfd.pressure_gradient", f["pressure_gradient"],
-                                 "a gradient along one axis only in this version")
-        if f["mean_velocity_control"]["enabled"] and any(float(g) != 0.0 for g in f["pressure_gradient"]):
-            raise _not_available("cfd.pressure_gradient", f["pressure_gradient"],
-                                 "[0, 0, 0] with mean_velocity_control (one drive at a time)")
-        for key, default, why in (("alpha_min_policy", "lose", "lose in this version"),
-                                  ("ksl", "grainflow", "grainflow in this version"),
-                                  ("averaging", "dense", "dense in this version (identical to dilute for "
-                                   "particles alone in their cells)")):
-            if cp[key] != default:
-                raise _not_available(f"coupling.{key}", cp[key], why)
-
-    def _fluid_config(self, e):
-        """Engine FluidConfig (VansConfig + CouplerConfig) from the resolved [cfd] and [coupling] tables."""
-        c = self.case
-        f, cp = c["cfd"], c["coupling"]
-        g = [float(v) for v in c["dem"]["gravity"]]
-        v = e.VansConfig()
-        v.rho_f, v.nu_f = float(f["rho_f"]), float(f["nu_f"])
-        v.model = getattr(e.VansModel, f["vans_model"])
-        v.pressure = getattr(e.PressureForm, f["pressure"])
-        v.cfdem_stress = f["stress_form"] == "cfdem"
-        v.gravity = g  # the same g for the particles, the force models and the fluid
-        v.x_ref = [float(x) for x in c["domain"]["lo"]]
-        v.dt = float(f["dt"])
-        v.cfl_warn, v.cfl_stop = float(f["cfl_max"]), float(f["cfl_stop"])
-        periodic = [bool(x) for x in c["domain"]["periodic"]]
-        from grainflow.case.schema import FACES
-        for side, face in enumerate(FACES):
-            fb = f["boundary"].get(face, {})
-            kind = fb.get("kind", "periodic" if periodic[side // 2] else "wall")
-            bc = e.BoundaryCondition()
-            bc.type = getattr(e.BcType, "slip" if kind == "symmetry" else kind)
-            if "velocity" in fb:
-                bc.velocity = [float(x) for x in fb["velocity"]]
-            if "pressure" in fb:
-                bc.pressure = float(fb["pressure"])
-            v.set_boundary(side, bc)
-        mvc = f["mean_velocity_control"]
-        if mvc["enabled"]:
-            v.drive = e.Drive.mean_superficial_velocity
-            v.drive_axis = "xyz".index(mvc["axis"])
-            v.drive_value = float(mvc["velocity"])
-        else:
-            for axis, grad in enumerate(f["pressure_gradient"]):
-                if float(grad) != 0.0:  # dp/dx_axis given; the engine takes G = −dp/dx
-                    v.drive, v.drive_axis, v.drive_value = e.Drive.pressure_gradient, axis, -float(grad)
-        ps = e.PressureSolverConfig()
-        ps.tol = float(f["pressure_solver"]["tolerance"])
-        ps.max_iter = int(f["pressure_solver"]["max_iterations"])
-        v.pressure_solver = ps
-
-        k = e.CouplerConfig()
-        k.drag = cp["drag"]
-        k.set_forces(v.model, v.pressure, list(cp["forces"]), bool(cp["buoyancy"]), bool(cp["legacy_no_buoyancy"]),
-                     float(cp["virtual_mass_coefficient"]))
-        k.fluid_density = v.rho_f
-        k.fluid_viscosity = v.rho_f * v.nu_f  # μ_f = ρ_f ν_f
-        k.gravity = g
-        k.void_fraction = cp["void_fraction"]
-        if cp.get("void_fraction_bandwidth") is not None:
-            k.void_fraction_bandwidth = float(cp["void_fraction_bandwidth"])
-        k.alpha_min = float(cp["alpha_min"])
-        k.interpolation = cp["interpolation"]
-        k.scheme = cp["coupling"]
-        k.smoothing_length = float(cp["smoothing_length"])
-        k.coupling_interval = int(c["simulation"]["coupling_interval"])
-        k.two_way = bool(cp["two_way"])
-        k.self_disturbance_correction = bool(cp["self_disturbance_correction"])
-        fc = e.FluidConfig()
-        fc.vans, fc.coupler = v, k
-        return fc
-
-    def _dem_config(self, e):
-        c = self.case
-        dm = c["dem"]
-        mats = []
-        for m in c["materials"]:
-            em = e.Material()
-            em.name, em.density = m["name"], float(m["density"])
-            em.youngs_modulus, em.poisson_ratio = float(m["youngs_modulus"]), float(m["poisson_ratio"])
-            mats.append(em)
-        given = {}
-        for p in c["material_pairs"]:
-            a, b = self.material_index[p["a"]], self.material_index[p["b"]]
-            given[(min(a, b), max(a, b))] = p
-        pairs = []
-        n = len(mats)
-        for a in range(n):
-            for b in range(a, n):
-                p = given.get((a, b))
-                ep = e.MaterialPair()
-                ep.a, ep.b = a, b
-                if p is None:
-                    # The schema requires every pair that can touch; a pair it
-                    # let through is two wall materials, which never meet.
-                    ep.restitution, ep.friction, ep.rolling_friction = 1.0, 0.0, 0.0
-                else:
-                    ep.restitution, ep.friction = float(p["restitution"]), float(p["friction"])
-                    ep.rolling_friction = float(p["rolling_friction"])
-                pairs.append(ep)
-        cfg = e.DemConfig()
-        cfg.materials = e.Materials(mats, pairs)
-        cfg.dt = float(dm["dt"])
-        cfg.gravity = [float(v) for v in dm["gravity"]]
-        if dm.get("skin") is not None:
-            cfg.skin = float(dm["skin"])
-        cfg.allow_large_dt = bool(dm["allow_large_dt"])
-        cfg.v_impact = float(dm["v_impact"])
-        cfg.max_overlap_fraction = float(dm["max_overlap_fraction"])
-        cfg.threads = int(dm["threads"])
-        cp = c["coupling"]
-        if c["cfd"].get("enabled") and "virtual_mass" in (cp.get("forces") or []):
-            # spec §10.4: the −dv/dt part of the virtual-mass force as added mass in the DEM update
-            cfg.added_mass_density = float(cp["virtual_mass_coefficient"]) * float(c["cfd"]["rho_f"])
-        faces = c["domain"].get("remove_outside", [])
-        cfg.remove_outside = [f in faces for f in ("x_lo", "x_hi", "y_lo", "y_hi", "z_lo", "z_hi")]
-        opt = e.ContactOptions()
-        opt.rolling = getattr(e.RollingModel, dm["rolling_friction"])
-        opt.tangential_damping = bool(dm["tangential_damping"])
-        opt.limit_force = bool(dm["limit_force"])
-        opt.coulomb_cap = e.CoulombCap.spring if dm["coulomb_cap"] == "spring" else e.CoulombCap.spring_dashpot
-        opt.frozen_mass = getattr(e.FrozenMass, dm["frozen_mass"])
-        opt.torsion_torque = bool(dm.get("torsion_torque", False))
-        opt.eta_r = float(dm["eta_r"])
-        opt.history_lifetime = getattr(e.HistoryLifetime, dm["history_lifetime"])
-        cfg.contact = opt
-        return cfg
 
     def _add_walls(self, e) -> None:
         for i, w in enumerate(self.case["walls"]):
@@ -402,7 +235,11 @@ class Simulation:
                 path = Path(w["file"])
                 if not path.is_absolute():
                     path = self.base_dir / path
-                self._engine_sim.add_mesh_wall(str(path), t, bool(w["two_sided"]), motion)
+                try:
+                    self._engine_sim.add_mesh_wall(str(path), t, bool(w["two_sided"]), motion)
+                except e.EngineError as err:  # unreadable or broken mesh: name the key and the file
+                    raise CaseError(self.case.source, [Problem(f"walls[{i}].file", f"walls[{i}].file = "
+                                                               f"\"{w['file']}\": {err}")]) from None
 
     def _periods(self) -> list[float]:
         d = self.case["domain"]

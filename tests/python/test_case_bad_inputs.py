@@ -24,6 +24,21 @@ def _header(path: Path) -> tuple[str, str]:
     return lines[0][len("# expect: "):], lines[1][len("# key: "):]
 
 
+@pytest.mark.parametrize("path", BAD, ids=[p.stem for p in BAD])
+def test_check_and_run_refuse_alike(path, tmp_path, capsys):
+    """`grainflow check` passing means `grainflow run` runs: both refuse every catalogue case, with the same
+    exit status and the same message (the engine's own refusals included: check builds the engine's side)."""
+    from grainflow.cli import main
+
+    rc_check = main(["check", str(path)])
+    err_check = capsys.readouterr().err
+    rc_run = main(["run", str(path), "--out", str(tmp_path / "out"), "--no-progress"])
+    err_run = capsys.readouterr().err
+    assert rc_check == rc_run == 2, (rc_check, rc_run, err_check, err_run)
+    assert err_check == err_run
+    assert not (tmp_path / "out").exists()  # a refused run writes nothing
+
+
 def test_catalogue_is_large_enough():
     assert len(BAD) >= 30
 

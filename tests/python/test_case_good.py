@@ -229,7 +229,7 @@ def test_to_toml_round_trip(make, tmp_path):
     c = make()
     c["walls"].append(GATE)
     c["domain"]["stretching"] = [{"axis": "z", "kind": "tanh", "beta": 1.2}]
-    c["output"] = {"probes": [[0.01, 0.01, 0.05]]} if make is cfd_case else {}
+    c["output"] = {}
     first = check_case(c, "first.toml")
     text = first.to_toml()
     p = tmp_path / "first.toml"

@@ -54,14 +54,24 @@ def _section_path(name: str, is_array: bool) -> str:
     return f"{name}[]" if is_array else name
 
 
+def _planned_text(k: Key) -> str:
+    """The sentence on a key's planned names (declared, refused by check and run alike), or nothing."""
+    if k.planned:
+        return f" Planned, refused in this version: {', '.join(repr(x) for x in k.planned)} ({k.planned_doc})."
+    if k.planned_key:
+        return f" Planned, refused in this version ({k.planned_doc})."
+    return ""
+
+
 def _key_table(table: Table) -> list[str]:
     lines = ["| key | type | unit | default | allowed | description |", "|---|---|---|---|---|---|"]
     for k in table.keys:
         allowed = k.allowed_text() if (k.choices or k.range) else ""
         kinds = f" Only for kind {', '.join(repr(x) for x in k.kinds)}." if k.kinds else ""
         req = f" Required for kind {', '.join(repr(x) for x in k.required_kinds)}." if k.required_kinds else ""
+        planned = _planned_text(k)
         lines.append(f"| `{k.name}` | {TYPE_NAMES[k.type]} | {_cell(_unit(k))} | {_cell(k.default_text())} | "
-                     f"{_cell(allowed)} | {_cell(k.doc + kinds + req)} |")
+                     f"{_cell(allowed)} | {_cell(k.doc + kinds + req + planned)} |")
     return lines
 
 
@@ -121,7 +131,7 @@ def _key_entries(table: Table, path: str) -> list[str]:
         allowed = f"; allowed: {k.allowed_text()}" if (k.choices or k.range) else ""
         kinds = f"; only for kind {', '.join(repr(x) for x in k.kinds)}" if k.kinds else ""
         lines.append(f"- **`{path}{k.name}`** ({TYPE_NAMES[k.type]}{unit}; default: {k.default_text()}"
-                     f"{allowed}{kinds}): {k.doc}")
+                     f"{allowed}{kinds}): {k.doc}{_planned_text(k)}")
     return lines
 
 

@@ -143,6 +143,14 @@ class Collector:
             key, f"{key} = {format_value(value)}: unknown {family};{hint} valid names: "
                  f"{', '.join(decl.choices)} ({decl.doc})"))
 
+    def planned(self, key: str, value: Any, decl: Key) -> None:
+        """Record a value (or key) that is declared as planned but not implemented in this version."""
+        what = f"{key} = {format_value(value)}" if not decl.planned_key else f"{key}"
+        allowed = decl.allowed_text() if not decl.planned_key else "leave the key out"
+        self.problems.append(Problem(
+            key, f"{what}: planned, not available in this version ({decl.planned_doc or 'not implemented yet'}); "
+                 f"allowed: {allowed} ({decl.doc})"))
+
     def raise_if_any(self) -> None:
         """Raise one :class:`CaseError` listing every recorded problem, if there is any."""
         if self.problems:

@@ -320,7 +320,19 @@ def check_case(data: dict, source: str = "<dict>", *, base_dir: str | Path | Non
         p = Path(source)
         base_dir = p.parent if p.suffix == ".toml" else Path.cwd()
     resolved, groups, warnings = resolve(copy.deepcopy(data), source, Path(base_dir))
-    return Case(resolved, groups, warnings, source)
+    case = Case(resolved, groups, warnings, source)
+    case.base_dir = Path(base_dir)
+    _engine_check(case)
+    return case
+
+
+def _engine_check(case: Case) -> None:
+    """Build the engine's side of the case (configuration of every layer, walls with their mesh files) without
+    particles, so that what the engine refuses is refused here, with the engine's message: `grainflow check`
+    passing means `grainflow run` runs (docs/decisions/0007-one-declaration.md)."""
+    from grainflow.simulation import Simulation
+
+    Simulation(case, insert=False)
 
 
 def load_case(path: str | Path) -> Case:

@@ -15,6 +15,15 @@ from __future__ import annotations
 
 from .spec import DERIVED, OPTIONAL, REQUIRED, Key, Range, Table, ge, gt
 
+
+def _engine():
+    try:
+        from grainflow import _engine as e
+    except ImportError as err:  # pragma: no cover - only without a build
+        raise ImportError("grainflow's C++ engine is not built: run `make build` (or `pip install -e .`); the "
+                          "case schema takes its model names from the engine's registries") from err
+    return e
+
 __all__ = [
     "ROOT",
     "SECTIONS",
@@ -23,43 +32,35 @@ __all__ = [
     "ROLLING_FRICTION_MODELS",
     "FORCE_NAMES",
     "PRESSURE_SOLVERS",
+    "PLANNED_FORCES",
+    "PLANNED_PRESSURE_SOLVERS",
     "BOUNDARY_KINDS",
     "FACES",
 ]
 
 # --- model registries (names as the engine registers them) -------------------------------------
+# The names of every model family are declared once, next to the model in the engine (a registry table in
+# the layer's case_config.cpp or the family's registry file); the schema takes them from there, so a new
+# model needs no edit here. Names that are declared but not implemented yet are listed as planned: a case
+# that uses one is refused by `grainflow check` and `grainflow run` with the same message.
 
-#: Drag laws, spec physics §9 (``_cfdem`` = CFDEMcoupling form, ``_printed`` = dissertation form).
-DRAG_LAWS = (
-    "schiller_naumann",
-    "di_felice",
-    "gidaspow",
-    "gidaspow_cfdem",
-    "koch_hill_cfdem",
-    "koch_hill_printed",
-    "ergun",
-    "wen_yu",
-    "beetstra",
-)
-#: Void-fraction models, spec physics §5.
-VOID_FRACTION_MODELS = ("centre", "divided", "trilinear", "diffusion")
-#: Rolling-resistance models, spec physics §1.6.
-ROLLING_FRICTION_MODELS = ("epsd2", "epsd", "cdt", "none")
-#: Fluid-particle forces that can be switched on, spec physics §3.5 and §10.
-FORCE_NAMES = (
-    "drag",
-    "pressure_gradient",
-    "viscous",
-    "buoyancy",
-    "virtual_mass",
-    "saffman_mei_lift",
-    "magnus_lift",
-    "basset",
-)
-#: Pressure solvers (hypre Struct), issue 5.
-PRESSURE_SOLVERS = ("pfmg_pcg", "smg", "boomeramg")
-#: Fluid boundary conditions, spec physics §3.7.
-BOUNDARY_KINDS = ("wall", "slip", "inlet", "outlet", "atmosphere", "periodic")
+_e = _engine()
+
+#: Drag laws (coupling/drag/drag_law.cpp; ``_cfdem`` = CFDEMcoupling form, ``_printed`` = as printed).
+DRAG_LAWS = tuple(_e.drag_law_names())
+#: Void-fraction models (coupling/deposition.cpp).
+VOID_FRACTION_MODELS = tuple(_e.void_fraction_model_names())
+#: Rolling-resistance models (dem/case_config.cpp).
+ROLLING_FRICTION_MODELS = tuple(_e.rolling_model_names())
+#: Fluid-particle forces that can be switched on (coupling/force_set.cpp).
+FORCE_NAMES = tuple(_e.force_names())
+#: Forces declared but not implemented yet (docs/theory/forces.md).
+PLANNED_FORCES = tuple(_e.planned_force_names())
+#: Pressure solvers (hypre Struct; cfd/case_config.cpp) and the planned ones.
+PRESSURE_SOLVERS = tuple(_e.pressure_solver_names())
+PLANNED_PRESSURE_SOLVERS = ("smg", "boomeramg")
+#: Fluid boundary conditions (cfd/case_config.cpp).
+BOUNDARY_KINDS = tuple(_e.boundary_kind_names())
 #: Names of the six domain faces, in axis order.
 FACES = ("x_lo", "x_hi", "y_lo", "y_hi", "z_lo", "z_hi")
 
@@ -316,8 +317,9 @@ INSERT = Table(
         Key("contacts", "bool", "", "Whether the group takes part in the contact search.", True),
         Key("seed", "int", "-", "Seed of the random placement of this group.", DERIVED, range=ge(0),
             default_doc="simulation.seed + group index + 1"),
-        Key("motion", "table", "", "Prescribed motion of the group (moved by the law, not integrated).", {},
-            sub=MOTION),
+        Key("motion", "table", "", "Prescribed motion of the group (moved by the law, not integrated).", OPTIONAL,
+            sub=MOTION, planned_key=True, planned_doc="prescribed-motion particle groups are not built yet; "
+            "a moving solid is a wall with a motion law", default_doc="planned"),
         Key("stage", "str", "",
             "When the group is placed: at t = 0 of the run (`start`), or by a `[[prepare]]` insert step "
             "(`prepare`).", "start", choices=("start", "prepare"), family="insertion stage"),
@@ -423,7 +425,8 @@ PRESSURE_SOLVER = Table(
     "cfd.pressure_solver",
     "Linear solver of the pressure equation (hypre Struct).",
     (
-        Key("kind", "str", "", "Solver.", "pfmg_pcg", choices=PRESSURE_SOLVERS, family="pressure solver"),
+        Key("kind", "str", "", "Solver.", "pfmg_pcg", choices=PRESSURE_SOLVERS, family="pressure solver",
+            planned=PLANNED_PRESSURE_SOLVERS, planned_doc="only PCG preconditioned by PFMG is built"),
         Key("tolerance", "float", "-", "Relative residual at which the solve stops.", 1.0e-8,
             range=Range(0.0, 1.0, lo_open=True, hi_open=True)),
         Key("max_iterations", "int", "-", "Iteration cap; past it the fallback solver is used.", 200,
@@ -452,19 +455,20 @@ CFD = Table(
         Key("nu_f", "float", "m^2/s", "Kinematic viscosity ν_f.", DERIVED, range=_POS,
             default_doc="required when enabled = true"),
         Key("vans_model", "str", "", "VANS model type (CFDEMcoupling vocabulary, spec physics §3.3, §3.4).", "A",
-            choices=("A", "B"), family="VANS model"),
+            choices=tuple(_e.vans_model_names()), family="VANS model"),
         Key("pressure", "str", "",
             "Pressure formulation: modified p − ρ_f g·x (as CFDEMcoupling) or total pressure (spec physics §3.5).",
-            "modified", choices=("modified", "total"), family="pressure formulation"),
+            "modified", choices=tuple(_e.pressure_form_names()), family="pressure formulation"),
         Key("stress_form", "str", "",
             "Viscous term: ∇·(α_f τ) for A and ∇·τ for B (standard), or ∇·(α_f τ) for both (cfdem).", "standard",
             choices=("standard", "cfdem"), family="stress form"),
-        Key("dt_control", "str", "", "Fixed fluid step, or adaptive under cfl_max.", "fixed",
-            choices=("fixed", "adaptive"), family="time-step control"),
+        Key("dt_control", "str", "", "Time-step control of the fluid: a fixed step, one per coupling interval.",
+            "fixed", choices=("fixed",), family="time-step control", planned=("adaptive",),
+            planned_doc="a coupled run makes one fluid step of fixed length per coupling interval"),
         Key("dt", "float", "s",
-            "Fluid time step (its upper limit when adaptive); a coupling interval is an integer number of them.",
+            "Fluid time step; one fluid step per coupling interval, so it equals coupling_interval × dem.dt.",
             DERIVED, range=_POS, default_doc="coupling_interval × dem.dt"),
-        Key("cfl_max", "float", "-", "Courant number kept by adaptive stepping; a fixed step warns above it.",
+        Key("cfl_max", "float", "-", "Courant number above which the run warns (once).",
             0.5, range=_POS),
         Key("cfl_stop", "float", "-", "Courant number above which the run stops.", 1.0, range=_POS),
         Key("pressure_gradient", "vec3", "Pa/m", "Imposed mean pressure gradient driving the flow.",
@@ -496,19 +500,23 @@ COUPLING = Table(
         Key("alpha_min", "float", "-", "Lower limit of the void fraction (CFDEMcoupling alphaMin).", 0.1,
             range=Range(0.0, 1.0, lo_open=True, hi_open=True)),
         Key("alpha_min_policy", "str", "", "What happens to volume below alpha_min: lost (reported) or spread.",
-            "lose", choices=("lose", "spread"), family="alpha_min policy"),
+            "lose", choices=("lose",), family="alpha_min policy", planned=("spread",),
+            planned_doc="the volume below alpha_min is lost and reported"),
         Key("interpolation", "str", "", "Interpolation of fluid fields to particles.", "trilinear",
-            choices=("none", "trilinear"), family="interpolation"),
+            choices=tuple(_e.interpolation_names()), family="interpolation"),
         Key("averaging", "str", "", "Cell average of particle velocity (spec physics §6).", "dense",
-            choices=("dense", "dilute"), family="averaging"),
+            choices=("dense",), family="averaging", planned=("dilute",),
+            planned_doc="dense averaging is built; it equals dilute for particles alone in their cells"),
         Key("coupling", "str", "", "Momentum exchange: drag coefficient implicit in fluid and DEM, or explicit.",
-            "implicit", choices=("explicit", "implicit"), family="coupling scheme"),
+            "implicit", choices=tuple(_e.coupling_scheme_names()), family="coupling scheme"),
         Key("ksl", "str", "", "Cell exchange coefficient: exactly conservative sums, or the CFDEMcoupling formula.",
-            "grainflow", choices=("grainflow", "cfdem"), family="K_sl formula"),
+            "grainflow", choices=("grainflow",), family="K_sl formula", planned=("cfdem",),
+            planned_doc="the exactly conservative sums are built"),
         Key("smoothing_length", "float", "m", "Length of the exchange-field smoothing (0 = off; about 3 d_p).",
             0.0, range=_NONNEG),
         Key("forces", "strs", "", "Fluid-particle forces acting on the particles.", DERIVED,
-            choices=FORCE_NAMES, family="force",
+            choices=FORCE_NAMES, family="force", planned=PLANNED_FORCES,
+            planned_doc="lift and history forces are not implemented in the engine yet",
             default_doc='A: ["drag", "pressure_gradient", "viscous", "buoyancy"] (modified p), without '
                         '"buoyancy" for total p; B: ["drag", "buoyancy"]'),
         Key("virtual_mass_coefficient", "float", "-", "Added-mass coefficient c_VM (used with virtual_mass).",
@@ -535,7 +543,7 @@ COUPLING = Table(
 
 OUTPUT = Table(
     "output",
-    "What is written and when: VTK files, CSV time series, checkpoints and fluid probes.",
+    "What is written and when: VTK files, CSV time series and checkpoints.",
     (
         Key("dir", "str", "", "Output folder (relative to the working directory).", DERIVED,
             default_doc='"out/<simulation.name>"'),
@@ -543,11 +551,13 @@ OUTPUT = Table(
             default_doc="end_time / 100"),
         Key("particles", "bool", "", "Whether particle .vtu files are written.", True),
         Key("fluid", "bool", "", "Whether fluid .vtr files are written.", DERIVED, default_doc="cfd.enabled"),
-        Key("csv_every", "float", "s", "Interval of the CSV time series (energies, probes).", DERIVED,
+        Key("csv_every", "float", "s", "Interval of the CSV time series (energies, contacts, overlap).", DERIVED,
             range=_POS, default_doc="output.every"),
         Key("checkpoint_every", "float", "s", "Interval of checkpoints (0 = only at the end).", 0.0,
             range=_NONNEG),
-        Key("probes", "vec3s", "m", "Points at which fluid velocity and pressure are sampled.", []),
+        Key("probes", "vec3s", "m", "Points at which fluid velocity and pressure are sampled.", OPTIONAL,
+            planned_key=True, planned_doc="fluid probes are not written yet; read the fluid .vtr output "
+            "(grainflow.analysis.fluid_io.read_vtr) instead", default_doc="planned"),
     ),
 )
 

@@ -151,6 +151,13 @@ class Key:
         Whether ``inf`` is an accepted value (e.g. the end of the last motion piece).
     min_len : int
         Minimum length of a list value.
+    planned : tuple of str
+        Names of the family that are declared but not implemented yet: a case that uses one is refused
+        (by ``grainflow check`` and ``grainflow run`` alike) with the reason ``planned_doc``.
+    planned_doc : str, optional
+        Why the planned names or the planned key are refused (what is missing), quoted in the message.
+    planned_key : bool
+        The whole key is planned: giving it at all is refused with ``planned_doc``.
     """
 
     name: str
@@ -167,6 +174,9 @@ class Key:
     required_kinds: tuple[str, ...] = ()
     allow_inf: bool = False
     min_len: int = 0
+    planned: tuple[str, ...] = ()
+    planned_doc: str | None = None
+    planned_key: bool = False
 
     def allowed_text(self) -> str:
         """The allowed values as one phrase (range, choices or type)."""

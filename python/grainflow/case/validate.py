@@ -244,7 +244,6 @@ def _inserts(ctx: _Ctx) -> None:
         r = ins.get("radius")
         if r is not None:
             info["r_min"] = info["r_max"] = r
-        _motion(ctx, f"{key}.motion", ins.get("motion", {}))
 
         if kind in ("lattice", "random"):
             reg = ins.get("region")
@@ -616,13 +615,7 @@ def _cfd(ctx: _Ctx) -> None:
                           f"one coupling interval ({t_c:g} s) is longer than end_time = {end:g} s",
                           allowed=f"<= {int(end / dt_dem)}")
         if "dt" not in cfd:
-            cfd["dt"] = t_c
-        else:
-            ratio = t_c / cfd["dt"]
-            if ratio < 1 - _TOL or abs(ratio - round(ratio)) > _TOL * ratio:
-                col.bad_value("cfd.dt", cfd["dt"], S.CFD.key("dt"),
-                              f"the coupling interval coupling_interval × dem.dt = {t_c:g} s is not an integer "
-                              f"number ({ratio:.6g}) of fluid steps", allowed=f"{t_c:g} / k for integer k >= 1")
+            cfd["dt"] = t_c  # a given dt is checked by the engine (one fluid step per coupling interval)
     dom = data["domain"]
     periodic = dom.get("periodic", [False, False, False])
     bnd = cfd.get("boundary", {})
@@ -670,14 +663,6 @@ def _cfd(ctx: _Ctx) -> None:
 
 # --- [coupling] --------------------------------------------------------------------------------
 
-_NEEDS = {
-    ("A", "modified"): ("drag", "pressure_gradient", "viscous", "buoyancy"),
-    ("A", "total"): ("drag", "pressure_gradient", "viscous"),
-    ("B", "modified"): ("drag", "buoyancy"),
-    ("B", "total"): ("drag", "buoyancy"),
-}
-
-
 def _coupling(ctx: _Ctx) -> None:
     col, data = ctx.col, ctx.data
     raw = ctx.raw.get("coupling", {}) if isinstance(ctx.raw.get("coupling"), dict) else {}
@@ -692,56 +677,13 @@ def _coupling(ctx: _Ctx) -> None:
     pressure = data["cfd"].get("pressure", "modified")
     buoy = cp.get("buoyancy", True)
     legacy = cp.get("legacy_no_buoyancy", False)
-    if not buoy and not legacy:
-        col.bad_value("coupling.buoyancy", False, S.COUPLING.key("buoyancy"),
-                      "switching buoyancy off is not physical (spec physics §3.5) and is only allowed to reproduce "
-                      "the dissertation: set coupling.legacy_no_buoyancy = true as well", allowed="true")
+    # The consistent force sets are the engine's (coupling/force_set.cpp): the default comes from there, and a
+    # given set is checked there when the case is checked (model._engine_check), with the engine's message.
     if "forces" not in raw:
-        cp["forces"] = list(_NEEDS[(model, pressure)]) if buoy else ["drag"]
-    forces = cp.get("forces")
-    if forces is not None:
-        key = "coupling.forces"
-        decl = S.COUPLING.key("forces")
-        dup = sorted({f for f in forces if forces.count(f) > 1})
-        if dup:
-            col.bad_value(key, forces, decl, f"force listed twice: {', '.join(dup)}", allowed="each force once")
-        if "drag" not in forces:
-            col.bad_value(key, forces, decl, "the force set must contain drag", allowed="a list containing \"drag\"")
-        if model == "B":
-            bad = [f for f in ("pressure_gradient", "viscous") if f in forces]
-            if bad:
-                col.bad_value(key, forces, decl,
-                              f"inconsistent force set for vans_model = \"B\": remove {', '.join(bad)}; Model B "
-                              "already contains the pressure-gradient and viscous forces in the drag divided by "
-                              "α_f (spec physics §3.4, §3.5)", allowed=format_value(list(_NEEDS[("B", pressure)])) + " plus optional extras")
-        if buoy:
-            need = _NEEDS[(model, pressure)]
-            missing = [f for f in need if f not in forces]
-            if missing:
-                col.bad_value(key, forces, decl,
-                              f"inconsistent force set for vans_model = \"{model}\" with {pressure} pressure: "
-                              f"missing {', '.join(missing)}; this model needs {', '.join(need)} "
-                              "(spec physics §3.5, consistent force sets)",
-                              allowed=format_value(list(need)) + " plus optional extras")
-            if model == "A" and pressure == "total" and "buoyancy" in forces:
-                col.bad_value(key, forces, decl,
-                              "inconsistent force set for vans_model = \"A\" with total pressure: remove "
-                              "buoyancy, it is already inside the pressure-gradient force −V_p∇p (spec physics "
-                              "§3.5; it would be counted twice)",
-                              allowed=format_value(list(_NEEDS[("A", "total")])) + " plus optional extras")
-        else:
-            if "buoyancy" in forces:
-                col.bad_value(key, forces, decl, "buoyancy is listed but coupling.buoyancy = false",
-                              allowed="a list without \"buoyancy\"")
-            if model == "A" and pressure == "total" and "pressure_gradient" in forces:
-                col.bad_value(key, forces, decl,
-                              "with total pressure the pressure-gradient force −V_p∇p contains buoyancy, so "
-                              "buoyancy = false cannot remove it; use cfd.pressure = \"modified\"",
-                              allowed="a list without \"pressure_gradient\"")
-            if legacy:
-                ctx.warnings.append("coupling: buoyancy is OFF (legacy_no_buoyancy = true): this reproduces the "
-                                    "dissertation's drag-only runs and is not physical; it is written to the run "
-                                    "report")
+        cp["forces"] = list(S._engine().default_forces(model, pressure, buoy))
+    if not buoy and legacy:
+        ctx.warnings.append("coupling: buoyancy is OFF (legacy_no_buoyancy = true): this reproduces the "
+                            "dissertation's drag-only runs and is not physical; it is written to the run report")
     if legacy and buoy:
         ctx.warnings.append("coupling.legacy_no_buoyancy = true has no effect while coupling.buoyancy = true")
     radii = [g["r_max"] for g in ctx.groups if g.get("r_max") is not None]
@@ -780,15 +722,6 @@ def _output(ctx: _Ctx) -> None:
         if v is not None and dt is not None and 0.0 < v < dt:
             col.bad_value(f"output.{name}", v, S.OUTPUT.key(name), f"interval shorter than dem.dt = {dt:g} s",
                           allowed=f">= {dt:g}")
-    probes = out.get("probes", [])
-    if probes and not cfd_on:
-        col.add("output.probes", "fluid probes need cfd.enabled = true")
-    elif probes and getattr(ctx, "box_ok", False):
-        for j, p in enumerate(probes):
-            if _inside_box(ctx, p, p) is not None:
-                col.bad_value(f"output.probes[{j}]", p, S.OUTPUT.key("probes"), "probe point outside the domain",
-                              allowed=f"inside {format_value(data['domain']['lo'])} .. "
-                                      f"{format_value(data['domain']['hi'])}")
 
 
 # --- driver ------------------------------------------------------------------------------------
@@ -839,6 +772,10 @@ def resolve(raw: dict, source: str, base_dir: Path) -> tuple[dict, list[dict], l
     _dem(ctx)
     _cfd(ctx)
     _coupling(ctx)
+    if ctx.data["cfd"].get("enabled") and ctx.data.get("prepare"):
+        col.add("prepare", "[[prepare]] steps with cfd.enabled = true: planned, not available in this version (the "
+                           "packing is prepared without fluid); prepare it in a DEM-only case and insert its "
+                           "packing.csv with [[insert]] kind = \"file\"")
     _output(ctx)
     col.raise_if_any()
     return data, ctx.groups, ctx.warnings

@@ -104,6 +104,9 @@ def _check_vector(col: Collector, key: str, x: Any, decl: Key, elem: str, n: int
             v = e if isinstance(e, str) else BAD
             if v is BAD:
                 col.bad_value(key, x, decl, f"wrong type: element {i} is not a string")
+            elif e in decl.planned:
+                col.planned(key, e, decl)
+                v = BAD
             elif decl.choices is not None and e not in decl.choices:
                 col.unknown_name(key, e, decl)
                 v = BAD
@@ -129,6 +132,9 @@ def check_value(col: Collector, key: str, x: Any, decl: Key) -> Any:
     if t == "str":
         if not isinstance(x, str):
             col.bad_value(key, x, decl, f"wrong type: expected a string, got {type(x).__name__}")
+            return BAD
+        if x in decl.planned:
+            col.planned(key, x, decl)
             return BAD
         if decl.choices is not None and x not in decl.choices:
             col.unknown_name(key, x, decl)
@@ -205,6 +211,9 @@ def walk_table(col: Collector, table: Table, data: dict, path: str) -> dict:
         key = f"{prefix}{decl.name}"
         used = decl.kinds is None or kind is None or kind in decl.kinds
         if decl.name in data:
+            if decl.planned_key:
+                col.planned(key, data[decl.name], decl)
+                continue
             if not used:
                 col.add(key, f"key '{decl.name}' is not used by kind = \"{kind}\" (it belongs to kind "
                              f"{' or '.join(repr(k) for k in decl.kinds)}); remove it ({decl.doc})")

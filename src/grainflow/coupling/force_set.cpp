@@ -7,8 +7,9 @@
 namespace gf::coupling {
 
 namespace {
-const std::vector<std::string> kForceNames = {"drag",           "pressure_gradient", "viscous",     "buoyancy",
-                                              "virtual_mass",   "saffman_mei_lift",  "magnus_lift", "basset"};
+// The implemented forces, and those declared but not built yet (the schema refuses them as planned).
+const std::vector<std::string> kForceNames = {"drag", "pressure_gradient", "viscous", "buoyancy", "virtual_mass"};
+const std::vector<std::string> kPlannedForceNames = {"saffman_mei_lift", "magnus_lift", "basset"};
 
 std::string list(const std::vector<std::string>& v) {
   std::string s = "[";
@@ -21,6 +22,7 @@ const char* pressure_name(cfd::PressureForm p) { return p == cfd::PressureForm::
 }  // namespace
 
 const std::vector<std::string>& force_names() { return kForceNames; }
+const std::vector<std::string>& planned_force_names() { return kPlannedForceNames; }
 
 std::vector<std::string> default_forces(cfd::VansModel model, cfd::PressureForm pressure, bool buoyancy) {
   if (!buoyancy) return {"drag"};
@@ -37,13 +39,13 @@ ForceSet make_force_set(cfd::VansModel model, cfd::PressureForm pressure, const 
                            "switching buoyancy off is not physical (spec physics §3.5) and is only allowed to "
                            "reproduce the dissertation: set coupling.legacy_no_buoyancy = true as well");
   for (const auto& f : forces) {
+    if (std::find(kPlannedForceNames.begin(), kPlannedForceNames.end(), f) != kPlannedForceNames.end())
+      throw core::InputError(key, val, "names from " + list(kForceNames), "",
+                             "force \"" + f + "\" is planned, not available in this version");
     if (std::find(kForceNames.begin(), kForceNames.end(), f) == kForceNames.end())
       throw core::InputError(key, val, "names from " + list(kForceNames), "", "unknown force \"" + f + "\"");
     if (std::count(forces.begin(), forces.end(), f) > 1)
       throw core::InputError(key, val, "each force once", "", "force listed twice: " + f);
-    if (f == "saffman_mei_lift" || f == "magnus_lift" || f == "basset")
-      throw core::InputError(key, val, "drag, pressure_gradient, viscous, buoyancy, virtual_mass", "",
-                             "force \"" + f + "\" is not implemented in the engine yet (spec physics §10.5–10.7)");
   }
   if (!has(forces, "drag")) throw core::InputError(key, val, "a list containing \"drag\"", "", "the force set must contain drag");
   const std::vector<std::string> need = default_forces(model, pressure, true);

@@ -1,8 +1,9 @@
 // gf::coupling::ForceSet — which fluid–particle forces act, checked against
 // the consistent force sets of spec physics §3.5 for the VANS model type
-// (A/B) and pressure formulation (modified p̃ / total p), with the same rules
-// and wording as python/grainflow/case/validate.py (_coupling). Buoyancy
-// cannot be dropped silently: buoyancy = false needs legacy_no_buoyancy.
+// (A/B) and pressure formulation (modified p̃ / total p). These rules live
+// only here: `grainflow check` builds the engine configuration and so reports
+// them as `run` does. Buoyancy cannot be dropped silently: buoyancy = false
+// needs legacy_no_buoyancy.
 // Docs: docs/models/forces/force_sets.md.
 #pragma once
 
@@ -13,8 +14,10 @@
 
 namespace gf::coupling {
 
-// Registered force names (case value [coupling] forces), in python FORCE_NAMES order.
+// Registered force names (case value [coupling] forces): the implemented ones, and the planned ones that a
+// case may not use yet (the schema lists both and refuses the planned ones).
 const std::vector<std::string>& force_names();
+const std::vector<std::string>& planned_force_names();
 
 struct ForceSet {
   bool drag = true;

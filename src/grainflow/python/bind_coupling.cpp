@@ -20,7 +20,9 @@ void bind_coupling(nb::module_& m) {
         "Registered drag laws ([coupling] drag), spec physics §9.");
   m.def("void_fraction_model_names", [] { return gf::coupling::void_fraction_model_names(); },
         "Registered void-fraction models ([coupling] void_fraction), spec physics §5.");
-  m.def("force_names", [] { return gf::coupling::force_names(); }, "Force names ([coupling] forces).");
+  m.def("force_names", [] { return gf::coupling::force_names(); }, "Implemented forces ([coupling] forces).");
+  m.def("planned_force_names", [] { return gf::coupling::planned_force_names(); },
+        "Forces declared but not implemented yet (refused as planned).");
   m.def(
       "drag_coefficient",
       [](const std::string& law, double d_p, double w, double alpha_f, double rho_f, double mu_f,

@@ -1,6 +1,7 @@
-// Python names of the simulation layer (grainflow._engine): the engine-side
-// configuration structs, filled by grainflow.simulation from a validated
-// Case, and the Simulation with numpy views of its particle arrays.
+// Python names of the simulation layer (grainflow._engine): the Simulation
+// with numpy views of its particle arrays, wall motions, and the materials the
+// single-contact functions take. A Simulation is built from the resolved case
+// by simulation_from_case (bind_case.cpp); no configuration struct is bound.
 #include <cstring>
 
 #include <nanobind/nanobind.h>
@@ -43,33 +44,6 @@ nb::ndarray<nb::numpy, double> view_vec(nb::handle owner, std::vector<Vec3>& v, 
 }  // namespace
 
 void bind_sim(nb::module_& m) {
-  nb::enum_<dem::RollingModel>(m, "RollingModel")
-      .value("none", dem::RollingModel::none)
-      .value("epsd2", dem::RollingModel::epsd2)
-      .value("epsd", dem::RollingModel::epsd)
-      .value("cdt", dem::RollingModel::cdt);
-  nb::enum_<dem::CoulombCap>(m, "CoulombCap")
-      .value("spring", dem::CoulombCap::spring)
-      .value("spring_dashpot", dem::CoulombCap::spring_dashpot);
-  nb::enum_<dem::FrozenMass>(m, "FrozenMass")
-      .value("real", dem::FrozenMass::real)
-      .value("infinite", dem::FrozenMass::infinite);
-
-  nb::enum_<dem::HistoryLifetime>(m, "HistoryLifetime")
-      .value("until_rebuild", dem::HistoryLifetime::until_rebuild)
-      .value("contact", dem::HistoryLifetime::contact);
-
-  nb::class_<dem::ContactOptions>(m, "ContactOptions")
-      .def(nb::init<>())
-      .def_rw("rolling", &dem::ContactOptions::rolling)
-      .def_rw("limit_force", &dem::ContactOptions::limit_force)
-      .def_rw("tangential_damping", &dem::ContactOptions::tangential_damping)
-      .def_rw("coulomb_cap", &dem::ContactOptions::coulomb_cap)
-      .def_rw("torsion_torque", &dem::ContactOptions::torsion_torque)
-      .def_rw("frozen_mass", &dem::ContactOptions::frozen_mass)
-      .def_rw("eta_r", &dem::ContactOptions::eta_r)
-      .def_rw("history_lifetime", &dem::ContactOptions::history_lifetime);
-
   nb::class_<dem::Material>(m, "Material")
       .def(nb::init<>())
       .def_rw("name", &dem::Material::name)
@@ -87,38 +61,6 @@ void bind_sim(nb::module_& m) {
       .def(nb::init<std::vector<dem::Material>, std::vector<dem::MaterialPair>>(), nb::arg("types"),
            nb::arg("pairs"))
       .def_prop_ro("n_types", &dem::Materials::n_types);
-
-  nb::class_<dem::DemConfig>(m, "DemConfig")
-      .def(nb::init<>())
-      .def_rw("dt", &dem::DemConfig::dt)
-      .def_prop_rw(
-          "gravity", [](const dem::DemConfig& c) { return from_vec(c.gravity); },
-          [](dem::DemConfig& c, std::array<double, 3> g) { c.gravity = to_vec(g); })
-      .def_rw("skin", &dem::DemConfig::skin)
-      .def_rw("contact", &dem::DemConfig::contact)
-      .def_rw("materials", &dem::DemConfig::materials)
-      .def_rw("allow_large_dt", &dem::DemConfig::allow_large_dt)
-      .def_rw("v_impact", &dem::DemConfig::v_impact)
-      .def_rw("max_overlap_fraction", &dem::DemConfig::max_overlap_fraction)
-      .def_rw("threads", &dem::DemConfig::threads)
-      .def_rw("added_mass_density", &dem::DemConfig::added_mass_density,
-              "c_VM rho_f [kg/m^3]: the translational update uses m_p + c_VM rho_f V_p (virtual mass, implicit).")
-      .def_rw("remove_outside", &dem::DemConfig::remove_outside,
-              "Faces x-, x+, y-, y+, z-, z+ through which leaving particles are deleted.");
-
-  nb::class_<sim::DomainConfig>(m, "DomainConfig")
-      .def(nb::init<>())
-      .def_prop_rw(
-          "lo", [](const sim::DomainConfig& d) { return from_vec(d.lo); },
-          [](sim::DomainConfig& d, std::array<double, 3> v) { d.lo = to_vec(v); })
-      .def_prop_rw(
-          "hi", [](const sim::DomainConfig& d) { return from_vec(d.hi); },
-          [](sim::DomainConfig& d, std::array<double, 3> v) { d.hi = to_vec(v); })
-      .def_rw("cells", &sim::DomainConfig::cells)
-      .def_rw("faces", &sim::DomainConfig::faces)
-      .def_rw("periodic", &sim::DomainConfig::periodic)
-      .def_rw("blocks", &sim::DomainConfig::blocks)
-      .def_rw("load_balance_every", &sim::DomainConfig::load_balance_every);
 
   nb::class_<dem::WallMotion>(m, "WallMotion")
       .def_static("fixed", &dem::WallMotion::fixed)
@@ -139,75 +81,7 @@ void bind_sim(nb::module_& m) {
       .def("displacement", [](const dem::WallMotion& w, double t) { return from_vec(w.displacement(t)); })
       .def("velocity", [](const dem::WallMotion& w, double t) { return from_vec(w.velocity_at(t)); });
 
-  nb::class_<coupling::CouplerConfig>(m, "CouplerConfig")
-      .def(nb::init<>())
-      .def_prop_rw(
-          "drag", [](const coupling::CouplerConfig& c) { return coupling::drag::drag_law_name(c.drag); },
-          [](coupling::CouplerConfig& c, const std::string& n) { c.drag = coupling::drag::drag_law_from_name(n); })
-      .def(
-          "set_forces",
-          [](coupling::CouplerConfig& c, cfd::VansModel model, cfd::PressureForm pressure,
-             const std::vector<std::string>& forces, bool buoyancy, bool legacy_no_buoyancy, double c_vm) {
-            c.forces = coupling::make_force_set(model, pressure, forces, buoyancy, legacy_no_buoyancy, c_vm);
-          },
-          nb::arg("model"), nb::arg("pressure"), nb::arg("forces"), nb::arg("buoyancy"),
-          nb::arg("legacy_no_buoyancy"), nb::arg("c_vm") = 0.5)
-      .def_prop_rw(
-          "fluid_density", [](const coupling::CouplerConfig& c) { return c.fluid.rho_f; },
-          [](coupling::CouplerConfig& c, double v) { c.fluid.rho_f = v; })
-      .def_prop_rw(
-          "fluid_viscosity", [](const coupling::CouplerConfig& c) { return c.fluid.mu_f; },
-          [](coupling::CouplerConfig& c, double v) { c.fluid.mu_f = v; }, "dynamic viscosity μ_f [Pa s]")
-      .def_prop_rw(
-          "gravity", [](const coupling::CouplerConfig& c) { return from_vec(c.fluid.g); },
-          [](coupling::CouplerConfig& c, std::array<double, 3> g) { c.fluid.g = to_vec(g); })
-      .def_prop_rw(
-          "void_fraction",
-          [](const coupling::CouplerConfig& c) {
-            return coupling::void_fraction_model_names().at(static_cast<size_t>(c.deposition.model));
-          },
-          [](coupling::CouplerConfig& c, const std::string& n) {
-            c.deposition.model = coupling::void_fraction_model_from_name(n);
-          })
-      .def_prop_rw(
-          "void_fraction_bandwidth", [](const coupling::CouplerConfig& c) { return c.deposition.bandwidth; },
-          [](coupling::CouplerConfig& c, double v) { c.deposition.bandwidth = v; })
-      .def_prop_rw(
-          "r_max", [](const coupling::CouplerConfig& c) { return c.deposition.r_max; },
-          [](coupling::CouplerConfig& c, double v) { c.deposition.r_max = v; })
-      .def_rw("alpha_min", &coupling::CouplerConfig::alpha_min)
-      .def_prop_rw(
-          "interpolation",
-          [](const coupling::CouplerConfig& c) {
-            return std::string(c.interpolation == coupling::Interpolation::none ? "none" : "trilinear");
-          },
-          [](coupling::CouplerConfig& c, const std::string& n) {
-            c.interpolation = coupling::interpolation_from_name(n);
-          })
-      .def_prop_rw(
-          "scheme",
-          [](const coupling::CouplerConfig& c) {
-            return std::string(c.scheme == coupling::CouplingScheme::implicit ? "implicit" : "explicit");
-          },
-          [](coupling::CouplerConfig& c, const std::string& n) {
-            if (n == "implicit") c.scheme = coupling::CouplingScheme::implicit;
-            else if (n == "explicit") c.scheme = coupling::CouplingScheme::explicit_;
-            else throw core::InputError("coupling.coupling", n, "implicit or explicit", "-");
-          })
-      .def_rw("smoothing_length", &coupling::CouplerConfig::smoothing_length)
-      .def_rw("coupling_interval", &coupling::CouplerConfig::coupling_interval)
-      .def_rw("two_way", &coupling::CouplerConfig::two_way)
-      .def_rw("self_disturbance_correction", &coupling::CouplerConfig::self_disturbance_correction);
-
-
-  nb::class_<sim::FluidConfig>(m, "FluidConfig")
-      .def(nb::init<>())
-      .def_rw("vans", &sim::FluidConfig::vans)
-      .def_rw("coupler", &sim::FluidConfig::coupler);
-
   nb::class_<sim::Simulation>(m, "Simulation")
-      .def(nb::init<const sim::DomainConfig&, dem::DemConfig, std::uint64_t>(), nb::arg("domain"),
-           nb::arg("dem"), nb::arg("seed"))
       .def(
           "add_plane_wall",
           [](sim::Simulation& s, std::array<double, 3> p, std::array<double, 3> n, int type, dem::WallMotion mo) {

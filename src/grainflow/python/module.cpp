@@ -9,10 +9,10 @@ namespace nb = nanobind;
 
 void bind_base(nb::module_& m);
 void bind_dem(nb::module_& m);
-void bind_cfd(nb::module_& m);
 void bind_coupling(nb::module_& m);
 void bind_io(nb::module_& m);
 void bind_sim(nb::module_& m);
+void bind_case(nb::module_& m);
 
 NB_MODULE(_engine, m) {
   m.doc() = "grainflow C++ engine";
@@ -21,12 +21,24 @@ NB_MODULE(_engine, m) {
   // nanobind tries translators newest first: the base class goes first so
   // that the derived errors registered after it win.
   nb::exception<gf::core::Error>(m, "EngineError", PyExc_RuntimeError);
-  nb::exception<gf::core::InputError>(m, "InputError", PyExc_ValueError);
+  // InputError carries the case key (.key) so that the case layer reports it as the schema does.
+  // The module attribute keeps the type alive; the translator only borrows it.
+  static nb::handle input_error;
+  input_error = nb::exception<gf::core::InputError>(m, "InputError", PyExc_ValueError);
+  nb::register_exception_translator([](const std::exception_ptr& p, void*) {
+    try {
+      std::rethrow_exception(p);
+    } catch (const gf::core::InputError& e) {
+      nb::object exc = nb::borrow(input_error)(nb::str(e.what()));
+      exc.attr("key") = nb::str(e.key().c_str());
+      PyErr_SetObject(input_error.ptr(), exc.ptr());
+    }
+  });
   nb::exception<gf::core::InstabilityError>(m, "InstabilityError", PyExc_RuntimeError);
   bind_base(m);
   bind_dem(m);
-  bind_cfd(m);
   bind_coupling(m);
   bind_io(m);
   bind_sim(m);
+  bind_case(m);
 }

@@ -81,7 +81,10 @@ TEST(ForceSet, InconsistentSetsRefusedWithTheReason) {
   EXPECT_TRUE(has(m, "must contain drag")) << m;
   m = refusal(VansModel::B, PressureForm::modified, {"drag", "buoyancy", "lift"});
   EXPECT_TRUE(has(m, "unknown force")) << m;
-  EXPECT_EQ(force_names().size(), 8u);  // = python FORCE_NAMES
+  m = refusal(VansModel::B, PressureForm::modified, {"drag", "buoyancy", "saffman_mei_lift"});
+  EXPECT_TRUE(has(m, "planned")) << m;
+  EXPECT_EQ(force_names().size(), 5u);
+  EXPECT_EQ(planned_force_names().size(), 3u);
 }
 
 // Hydrostatic equilibrium of a fixed particle (spec §14, §3.5): total pressure (∇p = ρ_f g, Model A,

@@ -22,11 +22,13 @@ std::string slurp(const std::string& path) {
 }  // namespace
 
 TEST(RegistryDocs, EveryModelHasAPageAndASchemaEntry) {
-  const std::string schema = slurp(kRoot + "/python/grainflow/case/schema.py");
+  // The case reference is generated from the schema, which takes the names from these registries: a
+  // registered model appears there without an edit of the schema.
+  const std::string schema = slurp(kRoot + "/docs/case/coupling.md") + slurp(kRoot + "/docs/case/dem.md");
   ASSERT_FALSE(schema.empty());
   for (const auto& n : gf::coupling::drag::drag_law_names()) {
     EXPECT_TRUE(std::ifstream(kRoot + "/docs/models/drag/" + n + ".md").good()) << "missing docs page for drag " << n;
-    EXPECT_NE(schema.find("\"" + n + "\""), std::string::npos) << n << " not in the case schema";
+    EXPECT_NE(schema.find("\"" + n + "\""), std::string::npos) << n << " not in the generated case reference";
   }
   for (const auto& n : gf::coupling::void_fraction_model_names()) {
     EXPECT_TRUE(std::ifstream(kRoot + "/docs/models/void_fraction/" + n + ".md").good()) << "missing page for " << n;
@@ -34,7 +36,7 @@ TEST(RegistryDocs, EveryModelHasAPageAndASchemaEntry) {
   }
   for (const auto& n : gf::coupling::force_names()) {
     EXPECT_NE(schema.find("\"" + n + "\""), std::string::npos) << n;
-    if (n == "saffman_mei_lift" || n == "magnus_lift" || n == "basset" || n == "drag") continue;  // not implemented / drag/
+    if (n == "drag") continue;  // the drag laws have their own folder
     EXPECT_TRUE(std::ifstream(kRoot + "/docs/models/forces/" + n + ".md").good()) << "missing page for force " << n;
   }
 }

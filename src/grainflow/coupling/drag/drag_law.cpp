@@ -7,10 +7,9 @@
 namespace gf::coupling::drag {
 
 namespace {
-const std::vector<std::string> kDragLawNames = {
-    SchillerNaumann::name, DiFelice::name,       Gidaspow::name, GidaspowCfdem::name, KochHillCfdem::name,
-    KochHillPrinted::name, Ergun::name,          WenYu::name,    Beetstra::name,
-};
+#define GF_DRAG_NAME_(e, S) S::name,
+const std::vector<std::string> kDragLawNames = {GF_DRAG_LAWS(GF_DRAG_NAME_)};
+#undef GF_DRAG_NAME_
 
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> row(b.size() + 1);

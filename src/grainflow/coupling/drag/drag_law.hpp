@@ -5,9 +5,10 @@
 // K^B_p = K^A_p/α_f with the law's clamped α_f (spec physics §9.1).
 // How to add a law, in three steps:
 //   1. write coupling/drag/<name>_kernel.hpp with a struct holding `name`, GF_HD `K_A(const DragInput&)` and
-//      GF_HD `alpha(double)` (the α_f the law uses after its clamp);
-//   2. add an enum value below and one row to kDragLawNames (drag_law.cpp) and one case to with_drag_law;
-//   3. add docs/models/drag/<name>.md and the name to DRAG_LAWS in python/grainflow/case/schema.py.
+//      GF_HD `alpha(double)` (the α_f the law uses after its clamp), and include it below;
+//   2. add one row X(<enum_name>, <KernelStruct>) to GF_DRAG_LAWS below (the enum, the name list and the
+//      dispatch are generated from it; the case schema takes the names from the engine);
+//   3. add docs/models/drag/<name>.md (a ctest fails for a registered law without its page).
 #pragma once
 
 #include <string>
@@ -23,18 +24,22 @@
 
 namespace gf::coupling::drag {
 
-// Order = kDragLawNames order = python DRAG_LAWS order.
-enum class DragLaw {
-  schiller_naumann,
-  di_felice,
-  gidaspow,
-  gidaspow_cfdem,
-  koch_hill_cfdem,
-  koch_hill_printed,
-  ergun,
-  wen_yu,
-  beetstra,
-};
+// The registry: one row per law, (enum value, kernel struct). The row order is the enum order and the order
+// of drag_law_names().
+#define GF_DRAG_LAWS(X)                 \
+  X(schiller_naumann, SchillerNaumann) \
+  X(di_felice, DiFelice)               \
+  X(gidaspow, Gidaspow)                \
+  X(gidaspow_cfdem, GidaspowCfdem)     \
+  X(koch_hill_cfdem, KochHillCfdem)    \
+  X(koch_hill_printed, KochHillPrinted) \
+  X(ergun, Ergun)                      \
+  X(wen_yu, WenYu)                     \
+  X(beetstra, Beetstra)
+
+#define GF_DRAG_ENUM_(e, S) e,
+enum class DragLaw { GF_DRAG_LAWS(GF_DRAG_ENUM_) };
+#undef GF_DRAG_ENUM_
 
 // Registered names, in enum order.
 const std::vector<std::string>& drag_law_names();
@@ -47,17 +52,11 @@ DragLaw drag_law_from_name(const std::string& name);
 // Call f(Law{}) with the kernel struct of `law`: the one switch, hoisted outside the loop.
 template <class F>
 decltype(auto) with_drag_law(DragLaw law, F&& f) {
-  switch (law) {
-    case DragLaw::schiller_naumann: return f(SchillerNaumann{});
-    case DragLaw::di_felice: return f(DiFelice{});
-    case DragLaw::gidaspow: return f(Gidaspow{});
-    case DragLaw::gidaspow_cfdem: return f(GidaspowCfdem{});
-    case DragLaw::koch_hill_cfdem: return f(KochHillCfdem{});
-    case DragLaw::koch_hill_printed: return f(KochHillPrinted{});
-    case DragLaw::ergun: return f(Ergun{});
-    case DragLaw::wen_yu: return f(WenYu{});
-    case DragLaw::beetstra: return f(Beetstra{});
-  }
+#define GF_DRAG_CASE_(e, S) \
+  case DragLaw::e:          \
+    return f(S{});
+  switch (law) { GF_DRAG_LAWS(GF_DRAG_CASE_) }
+#undef GF_DRAG_CASE_
   return f(SchillerNaumann{});  // unreachable: every enum value is handled above
 }
 

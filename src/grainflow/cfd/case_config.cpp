@@ -1,0 +1,97 @@
+#include "grainflow/cfd/case_config.hpp"
+
+#include <array>
+
+#include "grainflow/core/named.hpp"
+
+namespace gf::cfd {
+
+namespace {
+
+constexpr std::array<core::Named<VansModel>, 2> kModel{{{"A", VansModel::A}, {"B", VansModel::B}}};
+constexpr std::array<core::Named<PressureForm>, 2> kPressure{
+    {{"modified", PressureForm::modified}, {"total", PressureForm::total}}};
+constexpr std::array<core::Named<bool>, 2> kStress{{{"standard", false}, {"cfdem", true}}};
+constexpr std::array<core::Named<BcType>, 6> kBoundary{{{"wall", BcType::wall},
+                                                        {"slip", BcType::slip},
+                                                        {"inlet", BcType::inlet},
+                                                        {"outlet", BcType::outlet},
+                                                        {"atmosphere", BcType::atmosphere},
+                                                        {"periodic", BcType::periodic}}};
+// hypre Struct PCG preconditioned by PFMG (with its GMRES fallback), docs/decisions/0005-pressure-solver.md.
+constexpr std::array<core::Named<int>, 1> kPressureSolver{{{"pfmg_pcg", 0}}};
+constexpr std::array<core::Named<int>, 3> kAxis{{{"x", 0}, {"y", 1}, {"z", 2}}};
+constexpr std::array<const char*, 6> kFaces{"x_lo", "x_hi", "y_lo", "y_hi", "z_lo", "z_hi"};
+
+std::string vec_text(const core::Vec3& v) {
+  return "[" + core::to_str(v.x) + ", " + core::to_str(v.y) + ", " + core::to_str(v.z) + "]";
+}
+
+}  // namespace
+
+std::vector<std::string> vans_model_names() { return core::names_of(kModel); }
+std::vector<std::string> pressure_form_names() { return core::names_of(kPressure); }
+std::vector<std::string> boundary_kind_names() { return core::names_of(kBoundary); }
+std::vector<std::string> pressure_solver_names() { return core::names_of(kPressureSolver); }
+const char* vans_model_name(VansModel m) { return core::name_of(kModel, m); }
+const char* pressure_form_name(PressureForm p) { return core::name_of(kPressure, p); }
+
+VansConfig vans_config_from_case(const core::CaseTable& root) {
+  const core::CaseTable f = root.table("cfd");
+  const core::CaseTable domain = root.table("domain");
+  VansConfig v;
+  v.rho_f = f.number("rho_f");
+  v.nu_f = f.number("nu_f");
+  v.model = core::from_name(kModel, f.key_path("vans_model"), f.string("vans_model"));
+  v.pressure = core::from_name(kPressure, f.key_path("pressure"), f.string("pressure"));
+  v.cfdem_stress = core::from_name(kStress, f.key_path("stress_form"), f.string("stress_form"));
+  v.gravity = root.table("dem").vec3("gravity");  // one g for the particles, the force models and the fluid
+  v.x_ref = domain.vec3("lo");
+  v.dt = f.number("dt");
+  v.cfl_warn = f.number("cfl_max");
+  v.cfl_stop = f.number("cfl_stop");
+
+  const auto periodic = domain.booleans("periodic");
+  const core::CaseTable bnd = f.table("boundary");
+  for (int side = 0; side < 6; ++side) {
+    const core::CaseTable fb = bnd.table(kFaces[side]);
+    BoundaryCondition bc;
+    const bool per = periodic.at(side / 2);
+    bc.type = fb.has("kind") ? core::from_name(kBoundary, fb.key_path("kind"), fb.string("kind"))
+                             : (per ? BcType::periodic : BcType::wall);
+    if (fb.has("velocity")) bc.velocity = fb.vec3("velocity");
+    if (fb.has("pressure")) bc.pressure = fb.number("pressure");
+    v.bc[side] = bc;
+  }
+
+  const core::Vec3 grad = f.vec3("pressure_gradient");  // dp/dx as given; the solver takes G = −dp/dx
+  const double g[3] = {grad.x, grad.y, grad.z};
+  int n_grad = 0;
+  for (int a = 0; a < 3; ++a)
+    if (g[a] != 0.0) {
+      ++n_grad;
+      v.drive = Drive::pressure_gradient;
+      v.drive_axis = a;
+      v.drive_value = -g[a];
+    }
+  if (n_grad > 1)
+    throw core::InputError(f.key_path("pressure_gradient"), vec_text(grad), "a gradient along one axis", "Pa/m",
+                           "the drive acts along one axis");
+  const core::CaseTable mvc = f.table("mean_velocity_control");
+  if (mvc.boolean("enabled")) {
+    if (n_grad > 0)
+      throw core::InputError(f.key_path("pressure_gradient"), vec_text(grad), "[0, 0, 0] with mean_velocity_control",
+                             "Pa/m", "one drive at a time: the controller sets the gradient itself");
+    v.drive = Drive::mean_superficial_velocity;
+    v.drive_axis = core::from_name(kAxis, mvc.key_path("axis"), mvc.string("axis"));
+    v.drive_value = mvc.number("velocity");
+  }
+
+  const core::CaseTable ps = f.table("pressure_solver");
+  core::from_name(kPressureSolver, ps.key_path("kind"), ps.string("kind"));
+  v.pressure_solver.tol = ps.number("tolerance");
+  v.pressure_solver.max_iter = static_cast<int>(ps.integer("max_iterations"));
+  return v;
+}
+
+}  // namespace gf::cfd

@@ -1,0 +1,27 @@
+// gf::cfd configuration from the resolved case: [cfd] (fluid properties, VANS
+// model, boundaries, drive, pressure solver) becomes a VansConfig here, and
+// only here (the keys are declared in python/grainflow/case/schema.py). The
+// name tables of the VANS model family live here: the case value is the
+// registered name. Docs: docs/case/cfd.md, docs/decisions/0007-one-declaration.md.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "grainflow/cfd/vans_solver.hpp"
+#include "grainflow/core/case_table.hpp"
+
+namespace gf::cfd {
+
+std::vector<std::string> vans_model_names();      // [cfd] vans_model
+std::vector<std::string> pressure_form_names();   // [cfd] pressure
+std::vector<std::string> boundary_kind_names();   // [cfd.boundary.<face>] kind
+std::vector<std::string> pressure_solver_names(); // [cfd.pressure_solver] kind (implemented ones)
+const char* vans_model_name(VansModel m);
+const char* pressure_form_name(PressureForm p);
+
+// The fluid configuration of a resolved case with cfd.enabled = true. Throws core::InputError naming the key
+// for a combination the solver refuses (a drive along two axes, two drives at once).
+VansConfig vans_config_from_case(const core::CaseTable& root);
+
+}  // namespace gf::cfd

@@ -1,0 +1,46 @@
+#include "grainflow/coupling/case_config.hpp"
+
+#include <array>
+
+#include "grainflow/cfd/case_config.hpp"
+#include "grainflow/core/named.hpp"
+#include "grainflow/coupling/force_set.hpp"
+
+namespace gf::coupling {
+
+namespace {
+constexpr std::array<core::Named<Interpolation>, 2> kInterpolation{
+    {{"none", Interpolation::none}, {"trilinear", Interpolation::trilinear}}};
+constexpr std::array<core::Named<CouplingScheme>, 2> kScheme{
+    {{"explicit", CouplingScheme::explicit_}, {"implicit", CouplingScheme::implicit}}};
+}  // namespace
+
+std::vector<std::string> interpolation_names() { return core::names_of(kInterpolation); }
+std::vector<std::string> coupling_scheme_names() { return core::names_of(kScheme); }
+
+CouplerConfig coupler_config_from_case(const core::CaseTable& root) {
+  const core::CaseTable cp = root.table("coupling");
+  const core::CaseTable f = root.table("cfd");
+  const cfd::VansModel model = f.string("vans_model") == "A" ? cfd::VansModel::A : cfd::VansModel::B;
+  const cfd::PressureForm pressure =
+      f.string("pressure") == "total" ? cfd::PressureForm::total : cfd::PressureForm::modified;
+  CouplerConfig k;
+  k.drag = drag::drag_law_from_name(cp.string("drag"));
+  k.forces = make_force_set(model, pressure, cp.strings("forces"), cp.boolean("buoyancy"),
+                            cp.boolean("legacy_no_buoyancy"), cp.number("virtual_mass_coefficient"));
+  k.fluid.rho_f = f.number("rho_f");
+  k.fluid.mu_f = f.number("rho_f") * f.number("nu_f");  // μ_f = ρ_f ν_f
+  k.fluid.g = root.table("dem").vec3("gravity");
+  k.deposition.model = void_fraction_model_from_name(cp.string("void_fraction"));
+  if (cp.has("void_fraction_bandwidth")) k.deposition.bandwidth = cp.number("void_fraction_bandwidth");
+  k.alpha_min = cp.number("alpha_min");
+  k.interpolation = core::from_name(kInterpolation, cp.key_path("interpolation"), cp.string("interpolation"));
+  k.scheme = core::from_name(kScheme, cp.key_path("coupling"), cp.string("coupling"));
+  k.smoothing_length = cp.number("smoothing_length");
+  k.coupling_interval = static_cast<int>(root.table("simulation").integer("coupling_interval"));
+  k.two_way = cp.boolean("two_way");
+  k.self_disturbance_correction = cp.boolean("self_disturbance_correction");
+  return k;
+}
+
+}  // namespace gf::coupling
