@@ -112,14 +112,17 @@ def test_model_b_and_bad_input():
         so.settle("schiller_naumann", 1e-3, fraction=1.0)
 
 
-def test_python_mirror_matches_engine_kernels(engine):
-    """The Python laws and the engine's kernels are written independently: they must agree to round-off."""
+def test_engine_laws_match_the_independent_oracle(engine):
+    """The engine's kernels and the test oracle (drag_oracle.py) are written independently: they must agree to
+    round-off (a change of one law's formula on either side fails here)."""
+    from drag_oracle import oracle_K
+
     assert tuple(engine.drag_law_names()) == tuple(l for l in so.DRAG_LAWS if l != "stokes")
     for law in engine.drag_law_names():
         for d in (0.1e-3, 1e-3, 6e-3):
             for w in (0.0, 1e-4, 0.01, 0.3, 2.0):
                 for a in (0.35, 0.6, 0.79, 0.81, 0.95, 1.0):
                     for model in ("A", "B"):
-                        k_py = so.drag_coefficient(law, d, w, alpha_f=a, model=model)
+                        k_py = oracle_K(law, d, w, alpha_f=a, model=model)
                         k_cpp = engine.drag_coefficient(law, d, w, alpha_f=a, model=model)
                         assert k_py == pytest.approx(k_cpp, rel=1e-12, abs=1e-300), (law, d, w, a, model)

@@ -1,6 +1,7 @@
 #include "grainflow/coupling/case_config.hpp"
 
 #include <array>
+#include <cmath>
 
 #include "grainflow/cfd/case_config.hpp"
 #include "grainflow/core/named.hpp"
@@ -17,6 +18,15 @@ constexpr std::array<core::Named<CouplingScheme>, 2> kScheme{
 
 std::vector<std::string> interpolation_names() { return core::names_of(kInterpolation); }
 std::vector<std::string> coupling_scheme_names() { return core::names_of(kScheme); }
+
+void check_coupling_interval(int coupling_interval, double dt_dem, double dt_fluid) {
+  if (coupling_interval < 1)
+    throw core::InputError("simulation.coupling_interval", std::to_string(coupling_interval), ">= 1", "-");
+  const double dt_c = coupling_interval * dt_dem;
+  if (dt_fluid >= 0.0 && std::abs(dt_fluid - dt_c) > 1e-12 * dt_c)
+    throw core::InputError("cfd.dt", core::to_str(dt_fluid), "coupling_interval × dem.dt = " + core::to_str(dt_c),
+                           "s", "one fluid step per coupling interval");
+}
 
 CouplerConfig coupler_config_from_case(const core::CaseTable& root) {
   const core::CaseTable cp = root.table("coupling");

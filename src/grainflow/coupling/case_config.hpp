@@ -20,4 +20,9 @@ std::vector<std::string> coupling_scheme_names();  // [coupling] coupling
 // key for an inconsistent force set (make_force_set) or an unknown model name.
 CouplerConfig coupler_config_from_case(const core::CaseTable& root);
 
+// The coupling interval's one rule: at least one DEM step, and exactly one fluid step of dt_fluid [s] per
+// interval of coupling_interval × dt_dem [s] (a negative dt_fluid: no fluid). Throws core::InputError naming
+// simulation.coupling_interval or cfd.dt.
+void check_coupling_interval(int coupling_interval, double dt_dem, double dt_fluid);
+
 }  // namespace gf::coupling

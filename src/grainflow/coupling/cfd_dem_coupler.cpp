@@ -5,6 +5,7 @@
 #include <ctime>
 
 #include "grainflow/core/error.hpp"
+#include "grainflow/coupling/case_config.hpp"
 
 namespace gf::coupling {
 
@@ -20,8 +21,7 @@ CfdDemCoupler::CfdDemCoupler(CouplerConfig cfg, const parallel::Decomposition& d
       interp_(decomp, comm.rank(), cfg.interpolation),
       halo1_(decomp, comm, 1),
       smoother_(decomp, comm, cfg.smoothing_length) {
-  if (cfg.coupling_interval < 1)
-    throw core::InputError("coupling.coupling_interval", std::to_string(cfg.coupling_interval), ">= 1", "");
+  check_coupling_interval(cfg.coupling_interval, dem.dt(), fluid_ ? fluid_->config().dt : -1.0);
   if (cfg.forces.virtual_mass) {
     // spec §10.4: the −c_VM ρ_f V_p dv_p/dt part is the DEM's added mass; it must be the same c_VM ρ_f.
     const double want = cfg.forces.c_vm * cfg.fluid.rho_f;
@@ -31,9 +31,6 @@ CfdDemCoupler::CfdDemCoupler(CouplerConfig cfg, const parallel::Decomposition& d
                              "kg/m^3", "virtual mass is on: the DEM's translational update must use m_p + c_VM ρ_f V_p "
                              "(spec physics §10.4)");
   }
-  if (fluid_ && std::abs(fluid_->config().dt - dt_c_) > 1e-12 * dt_c_)
-    throw core::InputError("cfd.dt", core::to_str(fluid_->config().dt), "coupling_interval × dem.dt = " +
-                           core::to_str(dt_c_), "s", "one fluid step per coupling interval (spec physics §4.1)");
   const auto boxes = decomp.local_boxes(comm.rank());
   alpha_ = grid::BlockField<double>(boxes, 1, 1, 1.0);
   alpha_prev_ = alpha_;

@@ -7,6 +7,7 @@
 #include "grainflow/core/bytes.hpp"
 #include "grainflow/core/error.hpp"
 #include "grainflow/core/log.hpp"
+#include "grainflow/coupling/case_config.hpp"
 #include "grainflow/io/atomic_file.hpp"
 #include "grainflow/io/checkpoint.hpp"
 #include "grainflow/io/vtk_parallel.hpp"
@@ -130,14 +131,7 @@ void Simulation::set_fluid(FluidConfig fluid) {
     throw core::InputError("domain.load_balance_every", std::to_string(load_balance_every_),
                            "0 with cfd.enabled = true", "steps",
                            "re-balancing a coupled run is not supported yet (the fluid keeps its blocks)");
-  const double dt_c = fluid.coupler.coupling_interval * dem_->dt();
-  if (fluid.coupler.coupling_interval < 1)
-    throw core::InputError("simulation.coupling_interval", std::to_string(fluid.coupler.coupling_interval), ">= 1",
-                           "-");
-  if (std::abs(fluid.vans.dt - dt_c) > 1e-12 * dt_c)
-    throw core::InputError("cfd.dt", core::to_str(fluid.vans.dt),
-                           "coupling_interval × dem.dt = " + core::to_str(dt_c), "s",
-                           "one fluid step per coupling interval (spec physics §4.1)");
+  coupling::check_coupling_interval(fluid.coupler.coupling_interval, dem_->dt(), fluid.vans.dt);
   fluid_config_ = std::make_unique<FluidConfig>(std::move(fluid));
 }
 
