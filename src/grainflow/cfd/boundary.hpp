@@ -28,16 +28,6 @@ struct BoundaryCondition {
 // Side index s = 2 d + h: axis d, h = 0 low side, 1 high side.
 using BoundarySet = std::array<BoundaryCondition, 6>;
 
-inline BcType parse_bc_type(const std::string& key, const std::string& v) {
-  if (v == "wall") return BcType::wall;
-  if (v == "slip" || v == "symmetry") return BcType::slip;
-  if (v == "inlet") return BcType::inlet;
-  if (v == "outlet") return BcType::outlet;
-  if (v == "atmosphere") return BcType::atmosphere;
-  if (v == "periodic") return BcType::periodic;
-  throw core::InputError(key, v, "one of wall, slip, symmetry, inlet, outlet, atmosphere, periodic", "-");
-}
-
 inline bool is_pressure_bc(BcType t) { return t == BcType::outlet || t == BcType::atmosphere; }
 
 }  // namespace gf::cfd

@@ -10,13 +10,10 @@
 namespace gf::coupling {
 
 namespace {
-constexpr std::array<core::Named<Interpolation>, 2> kInterpolation{
-    {{"none", Interpolation::none}, {"trilinear", Interpolation::trilinear}}};
 constexpr std::array<core::Named<CouplingScheme>, 2> kScheme{
     {{"explicit", CouplingScheme::explicit_}, {"implicit", CouplingScheme::implicit}}};
 }  // namespace
 
-std::vector<std::string> interpolation_names() { return core::names_of(kInterpolation); }
 std::vector<std::string> coupling_scheme_names() { return core::names_of(kScheme); }
 
 void check_coupling_interval(int coupling_interval, double dt_dem, double dt_fluid) {
@@ -44,7 +41,7 @@ CouplerConfig coupler_config_from_case(const core::CaseTable& root) {
   k.deposition.model = void_fraction_model_from_name(cp.string("void_fraction"));
   if (cp.has("void_fraction_bandwidth")) k.deposition.bandwidth = cp.number("void_fraction_bandwidth");
   k.alpha_min = cp.number("alpha_min");
-  k.interpolation = core::from_name(kInterpolation, cp.key_path("interpolation"), cp.string("interpolation"));
+  k.interpolation = interpolation_from_name(cp.string("interpolation"));
   k.scheme = core::from_name(kScheme, cp.key_path("coupling"), cp.string("coupling"));
   k.smoothing_length = cp.number("smoothing_length");
   k.coupling_interval = static_cast<int>(root.table("simulation").integer("coupling_interval"));

@@ -13,7 +13,6 @@
 
 namespace gf::coupling {
 
-std::vector<std::string> interpolation_names();    // [coupling] interpolation
 std::vector<std::string> coupling_scheme_names();  // [coupling] coupling
 
 // The coupler configuration of a resolved case with cfd.enabled = true. Throws core::InputError naming the

@@ -1,17 +1,22 @@
 #include "grainflow/coupling/interpolation.hpp"
 
+#include <array>
 #include <utility>
 
 #include "grainflow/core/error.hpp"
+#include "grainflow/core/named.hpp"
 
 namespace gf::coupling {
 
+namespace {
+constexpr std::array<core::Named<Interpolation>, 2> kInterpolation{
+    {{"none", Interpolation::none}, {"trilinear", Interpolation::trilinear}}};
+}  // namespace
+
 Interpolation interpolation_from_name(const std::string& name) {
-  if (name == "none") return Interpolation::none;
-  if (name == "trilinear") return Interpolation::trilinear;
-  throw core::InputError("coupling.interpolation", "\"" + name + "\"", "one of \"none\" \"trilinear\"", "",
-                         "unknown interpolation (spec physics §7)");
+  return core::from_name(kInterpolation, "coupling.interpolation", name);
 }
+std::vector<std::string> interpolation_names() { return core::names_of(kInterpolation); }
 
 Interpolator::Interpolator(const parallel::Decomposition& decomp, int rank, Interpolation mode)
     : decomp_(decomp), geo_(decomp), mode_(mode), rank_(rank) {

@@ -19,6 +19,7 @@ namespace gf::coupling {
 
 enum class Interpolation { none, trilinear };
 Interpolation interpolation_from_name(const std::string& name);  // InputError("coupling.interpolation")
+std::vector<std::string> interpolation_names();                  // registered names, [coupling] interpolation
 
 class Interpolator {
  public:

@@ -26,6 +26,12 @@ constexpr std::array<const char*, 6> kFaces{"x_lo", "x_hi", "y_lo", "y_hi", "z_l
 
 std::vector<std::string> rolling_model_names() { return core::names_of(kRolling); }
 const char* rolling_model_name(RollingModel m) { return core::name_of(kRolling, m); }
+RollingModel rolling_model_from_name(const std::string& key, const std::string& name) {
+  return core::from_name(kRolling, key, name);
+}
+CoulombCap coulomb_cap_from_name(const std::string& key, const std::string& name) {
+  return core::from_name(kCap, key, name);
+}
 
 DemConfig dem_config_from_case(const core::CaseTable& root) {
   const core::CaseTable dm = root.table("dem");
@@ -87,10 +93,10 @@ DemConfig dem_config_from_case(const core::CaseTable& root) {
   cfg.threads = static_cast<int>(dm.integer("threads"));
 
   ContactOptions& o = cfg.contact;
-  o.rolling = core::from_name(kRolling, dm.key_path("rolling_friction"), dm.string("rolling_friction"));
+  o.rolling = rolling_model_from_name(dm.key_path("rolling_friction"), dm.string("rolling_friction"));
   o.tangential_damping = dm.boolean("tangential_damping");
   o.limit_force = dm.boolean("limit_force");
-  o.coulomb_cap = core::from_name(kCap, dm.key_path("coulomb_cap"), dm.string("coulomb_cap"));
+  o.coulomb_cap = coulomb_cap_from_name(dm.key_path("coulomb_cap"), dm.string("coulomb_cap"));
   o.frozen_mass = core::from_name(kFrozenMass, dm.key_path("frozen_mass"), dm.string("frozen_mass"));
   o.torsion_torque = dm.boolean("torsion_torque");
   o.eta_r = dm.number("eta_r");

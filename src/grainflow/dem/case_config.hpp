@@ -17,6 +17,9 @@ namespace gf::dem {
 // Registered names of the rolling-resistance models ([dem] rolling_friction), in registry order.
 std::vector<std::string> rolling_model_names();
 const char* rolling_model_name(RollingModel m);
+// Parse a registered name; an unknown one throws core::InputError naming `key` and the valid names.
+RollingModel rolling_model_from_name(const std::string& key, const std::string& name);
+CoulombCap coulomb_cap_from_name(const std::string& key, const std::string& name);
 
 // The DEM configuration of a resolved case (root table). Throws core::InputError naming the key for a value
 // the engine refuses (materials, pairs), core::Error for a case that did not come through the schema.

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "grainflow/core/error.hpp"
+#include "grainflow/dem/case_config.hpp"
 #include "grainflow/dem/materials.hpp"
 #include "grainflow/dem/single_contact.hpp"
 
@@ -28,23 +29,13 @@ Vec3Out to_numpy(const Vec3& v) {
   return Vec3Out(d, {3}, owner);
 }
 
-gf::dem::RollingModel rolling_from(const std::string& s) {
-  if (s == "epsd2") return gf::dem::RollingModel::epsd2;
-  if (s == "epsd") return gf::dem::RollingModel::epsd;
-  if (s == "cdt") return gf::dem::RollingModel::cdt;
-  if (s == "none") return gf::dem::RollingModel::none;
-  throw gf::core::InputError("dem.rolling_friction", s, "one of epsd2, epsd, cdt, none", "-");
-}
-
 gf::dem::ContactOptions options_from(const std::string& rolling, bool tangential_damping, bool limit_force,
                                      const std::string& coulomb_cap, double eta_r, bool torsion_torque) {
   gf::dem::ContactOptions o;
-  o.rolling = rolling_from(rolling);
+  o.rolling = gf::dem::rolling_model_from_name("dem.rolling_friction", rolling);
   o.tangential_damping = tangential_damping;
   o.limit_force = limit_force;
-  if (coulomb_cap == "spring") o.coulomb_cap = gf::dem::CoulombCap::spring;
-  else if (coulomb_cap == "spring+dashpot") o.coulomb_cap = gf::dem::CoulombCap::spring_dashpot;
-  else throw gf::core::InputError("dem.coulomb_cap", coulomb_cap, "\"spring\" or \"spring+dashpot\"", "-");
+  o.coulomb_cap = gf::dem::coulomb_cap_from_name("dem.coulomb_cap", coulomb_cap);
   if (!(eta_r >= 0.0)) throw gf::core::InputError("dem.eta_r", gf::core::to_str(eta_r), ">= 0", "-");
   o.eta_r = eta_r;
   o.torsion_torque = torsion_torque;
