@@ -110,15 +110,25 @@ def test_allow_large_dt_turns_the_error_into_a_warning():
     assert any("allow_large_dt" in w for w in check_case(c).warnings)
 
 
-def test_submerged_collapse_boundaries_periodic_dem_slip_fluid():
-    """Periodic y for particles with symmetry (slip) y faces for the fluid (case-column-collapse §7.2)."""
+def test_slip_fluid_faces_and_defaults():
+    """Slip (symmetry) y faces and an open top for the fluid; unnamed faces default to walls."""
     c = cfd_case(boundary={"y_lo": {"kind": "slip"}, "y_hi": {"kind": "slip"},
                            "z_hi": {"kind": "atmosphere"}})
-    c["domain"]["periodic"] = [False, True, False]
     case = check_case(c)
     b = case.cfd["boundary"]
     assert b["y_lo"] == {"kind": "slip"} and b["z_hi"] == {"kind": "atmosphere", "pressure": 0.0}
     assert b["x_lo"]["kind"] == "wall"
+
+
+def test_periodic_particles_with_slip_fluid_is_refused_as_planned():
+    """Periodic y for the particles with slip y faces for the fluid (the spec's submerged slice) needs a fluid
+    periodicity apart from the decomposition's: refused as planned by check, as the solver refuses it at run."""
+    c = cfd_case(boundary={"y_lo": {"kind": "slip"}, "y_hi": {"kind": "slip"}})
+    c["domain"]["periodic"] = [False, True, False]
+    with pytest.raises(CaseError) as info:
+        check_case(c)
+    assert info.value.keys == ["cfd.boundary.y_lo.kind"]
+    assert "planned, not available in this version" in str(info.value)
 
 
 def test_cell_size_becomes_cells():

@@ -641,24 +641,12 @@ def _cfd(ctx: _Ctx) -> None:
                     col.missing(f"{key}.{decl.name}", decl, f'for kind = "{kind}"')
                 else:
                     fb[decl.name] = copy.deepcopy(decl.default)
+    # Boundary kinds against the periodic axes and the drive direction are the solver's rules
+    # (cfd/case_config.cpp check_vans_config), checked when the case is checked.
     for k in range(3):
-        lo_f, hi_f = bnd.get(S.FACES[2 * k], {}), bnd.get(S.FACES[2 * k + 1], {})
-        per = [f for f in S.FACES[2 * k:2 * k + 2] if bnd.get(f, {}).get("kind") == "periodic"]
-        if per and not periodic[k]:
-            col.add(f"cfd.boundary.{per[0]}.kind",
-                    f'= "periodic": axis {_AXES[k]} is not periodic; set domain.periodic on axis {_AXES[k]} '
-                    "or choose another boundary kind")
-        elif (lo_f.get("kind") == "periodic") != (hi_f.get("kind") == "periodic"):
-            col.add(f"cfd.boundary.{S.FACES[2 * k + 1]}.kind",
-                    f"periodic faces come in pairs: {S.FACES[2 * k]} is {lo_f.get('kind')!r}, "
-                    f"{S.FACES[2 * k + 1]} is {hi_f.get('kind')!r}")
-        if lo_f.get("kind") == "periodic" and "cells" in dom and _odd_part(dom["cells"][k]) > 7:
+        if periodic[k] and "cells" in dom and _odd_part(dom["cells"][k]) > 7:
             ctx.warnings.append(f"cfd: periodic axis {_AXES[k]} has {dom['cells'][k]} cells; hypre PFMG converges "
                                 "best for sizes 2^m·M with small M (M <= 7)")
-    mvc = cfd.get("mean_velocity_control", {})
-    if mvc.get("enabled") and "axis" in mvc and not periodic[_AXES.index(mvc["axis"])]:
-        col.add("cfd.mean_velocity_control.axis", f'= "{mvc["axis"]}": the mean-velocity controller needs a '
-                                                  "periodic flow direction (domain.periodic)")
 
 
 # --- [coupling] --------------------------------------------------------------------------------

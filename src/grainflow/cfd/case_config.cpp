@@ -36,6 +36,42 @@ std::vector<std::string> pressure_solver_names() { return core::names_of(kPressu
 const char* vans_model_name(VansModel m) { return core::name_of(kModel, m); }
 const char* pressure_form_name(PressureForm p) { return core::name_of(kPressure, p); }
 
+void check_vans_config(const VansConfig& cfg, const parallel::Decomposition& decomp) {
+  core::require_positive("cfd.rho_f", cfg.rho_f, "kg/m^3");
+  core::require_positive("cfd.nu_f", cfg.nu_f, "m^2/s");
+  core::require_positive("cfd.dt", cfg.dt, "s");
+  core::require_positive("cfd.cfl_max", cfg.cfl_warn, "-");
+  core::require_positive("cfd.cfl_stop", cfg.cfl_stop, "-");
+  if (cfg.adaptive_dt) {  // the solver's adaptive step (not selectable from a case file yet)
+    core::require_positive("cfd.cfl_max", cfg.cfl_target, "-");
+    core::require_positive("cfd.dt", cfg.dt_max, "s");
+  }
+  const std::string drive_key = cfg.drive == Drive::mean_superficial_velocity ? "cfd.mean_velocity_control.axis"
+                                                                              : "cfd.pressure_gradient";
+  if (cfg.drive_axis < 0 || cfg.drive_axis > 2)
+    throw core::InputError(drive_key, std::to_string(cfg.drive_axis), "an axis x, y or z", "");
+  const auto periodic = decomp.periodic();
+  const bool two_d = decomp.grid().shape()[2] == 1;
+  for (int d = 0; d < 3; ++d)
+    for (int h = 0; h < 2; ++h) {
+      if (two_d && d == 2) continue;  // 2-D: the z sides carry no flux
+      const bool per = cfg.bc[2 * d + h].type == BcType::periodic;
+      if (per != periodic[d])
+        throw core::InputError(std::string("cfd.boundary.") + kFaces[2 * d + h] + ".kind",
+                               per ? "\"periodic\"" : "a non-periodic kind",
+                               periodic[d] ? "\"periodic\" (domain.periodic is true on this axis)"
+                                           : "a non-periodic kind (domain.periodic is false on this axis)",
+                               "", periodic[d] ? "fluid and particles share the periodic axes of domain.periodic; "
+                                                 "a non-periodic fluid face on a periodic axis is planned, not "
+                                                 "available in this version"
+                                               : "periodic fluid faces come in pairs, on the axes domain.periodic "
+                                                 "names");
+    }
+  if (cfg.drive != Drive::none && !periodic[cfg.drive_axis])
+    throw core::InputError(drive_key, std::string(1, "xyz"[cfg.drive_axis]), "a periodic axis (domain.periodic)", "",
+                           "a driven channel flow needs a periodic flow direction");
+}
+
 VansConfig vans_config_from_case(const core::CaseTable& root) {
   const core::CaseTable f = root.table("cfd");
   const core::CaseTable domain = root.table("domain");

@@ -24,4 +24,10 @@ const char* pressure_form_name(PressureForm p);
 // for a combination the solver refuses (a drive along two axes, two drives at once).
 VansConfig vans_config_from_case(const core::CaseTable& root);
 
+// The rules a fluid configuration must meet on a decomposition (positive properties, boundary kinds that match
+// the periodic axes, a drive along a periodic axis). The solver checks them when it is built, and the run set-up
+// (sim::Simulation::set_fluid) before, so that `grainflow check` refuses what the solver would. Errors name the
+// case key (cfd.boundary.x_lo.kind, cfd.mean_velocity_control.axis, …).
+void check_vans_config(const VansConfig& cfg, const parallel::Decomposition& decomp);
+
 }  // namespace gf::cfd

@@ -6,6 +6,7 @@
 #include <limits>
 #include <utility>
 
+#include "grainflow/cfd/case_config.hpp"
 #include "grainflow/cfd/vans_detail.hpp"
 #include "grainflow/core/error.hpp"
 
@@ -17,32 +18,11 @@ VansSolver::~VansSolver() = default;
 
 VansSolver::VansSolver(const parallel::Decomposition& decomp, const parallel::Comm& comm, VansConfig config)
     : grid_(decomp.grid()), comm_(comm), cfg_(std::move(config)) {
-  core::require_positive("cfd.rho_f", cfg_.rho_f, "kg/m^3");
-  core::require_positive("cfd.nu_f", cfg_.nu_f, "m^2/s");
-  core::require_positive("cfd.dt", cfg_.dt, "s");
-  core::require_positive("cfd.cfl_target", cfg_.cfl_target, "-");
-  core::require_positive("cfd.cfl_stop", cfg_.cfl_stop, "-");
-  core::require_positive("cfd.dt_max", cfg_.dt_max, "s");
-  if (cfg_.drive_axis < 0 || cfg_.drive_axis > 2)
-    throw core::InputError("cfd.drive_axis", std::to_string(cfg_.drive_axis), "0, 1 or 2", "-");
+  check_vans_config(cfg_, decomp);
   boxes_ = decomp.local_boxes(comm.rank());
   n_ = grid_.shape();
   periodic_ = decomp.periodic();
   two_d_ = n_[2] == 1;
-  static const char* kSide[6] = {"x_lo", "x_hi", "y_lo", "y_hi", "z_lo", "z_hi"};
-  for (int d = 0; d < 3; ++d)
-    for (int h = 0; h < 2; ++h) {
-      const bool per = cfg_.bc[2 * d + h].type == BcType::periodic;
-      if (two_d_ && d == 2) continue;  // 2-D: the z sides carry no flux
-      if (per != periodic_[d])
-        throw core::InputError(std::string("cfd.bc.") + kSide[2 * d + h], per ? "periodic" : "non-periodic",
-                               periodic_[d] ? "periodic (the decomposition is periodic along this axis)"
-                                            : "a non-periodic type (the decomposition is not periodic here)",
-                               "-");
-    }
-  if (cfg_.drive != Drive::none && !periodic_[cfg_.drive_axis])
-    throw core::InputError("cfd.drive_axis", std::to_string(cfg_.drive_axis), "a periodic axis", "-",
-                           "a driving pressure gradient needs a periodic direction");
 
   for (int d = 0; d < 3; ++d) {
     const int n = n_[d];

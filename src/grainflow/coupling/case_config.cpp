@@ -25,6 +25,17 @@ void check_coupling_interval(int coupling_interval, double dt_dem, double dt_flu
                            "s", "one fluid step per coupling interval");
 }
 
+void check_deposition(const DepositionSettings& s, const parallel::Decomposition& decomp) {
+  core::require_range("coupling.r_max", s.r_max, 0.0, 1e300, false, true, "m");
+  if (s.model != VoidFractionModel::diffusion) return;
+  core::require_positive("coupling.void_fraction_bandwidth", s.bandwidth, "m");
+  for (int d = 0; d < 3; ++d)
+    if (3.0 * s.bandwidth >= decomp.length(d))
+      throw core::InputError("coupling.void_fraction_bandwidth", core::to_str(s.bandwidth),
+                             "< (domain length)/3 = " + core::to_str(decomp.length(d) / 3.0), "m",
+                             "the kernel reaches 3 b on each side and must fit in the domain");
+}
+
 CouplerConfig coupler_config_from_case(const core::CaseTable& root) {
   const core::CaseTable cp = root.table("coupling");
   const core::CaseTable f = root.table("cfd");

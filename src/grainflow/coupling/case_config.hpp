@@ -24,4 +24,9 @@ CouplerConfig coupler_config_from_case(const core::CaseTable& root);
 // simulation.coupling_interval or cfd.dt.
 void check_coupling_interval(int coupling_interval, double dt_dem, double dt_fluid);
 
+// The rules of the void-fraction settings on a decomposition (the diffusion kernel's width fits the box). The
+// void fraction checks them when it is built, and the run set-up before, so that `grainflow check` refuses what
+// the run would.
+void check_deposition(const DepositionSettings& s, const parallel::Decomposition& decomp);
+
 }  // namespace gf::coupling

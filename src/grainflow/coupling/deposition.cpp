@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "grainflow/core/error.hpp"
+#include "grainflow/coupling/case_config.hpp"
 #include "grainflow/parallel/deposit.hpp"
 #include "grainflow/parallel/fixed_point.hpp"
 
@@ -101,15 +102,7 @@ Deposition::Deposition(const parallel::Decomposition& decomp, const parallel::Co
       ghost_(ghost_for(decomp, s, min_width(decomp.grid()))),
       dx_min_(min_width(decomp.grid())),
       halo_(decomp, comm, ghost_for(decomp, s, min_width(decomp.grid()))) {
-  core::require_range("coupling.r_max", s.r_max, 0.0, 1e300, false, true, "m");
-  if (s.model == VoidFractionModel::diffusion) {
-    core::require_positive("coupling.void_fraction_bandwidth", s.bandwidth, "m");
-    for (int d = 0; d < 3; ++d)
-      if (3.0 * s.bandwidth >= decomp.length(d))
-        throw core::InputError("coupling.void_fraction_bandwidth", core::to_str(s.bandwidth),
-                               "< (domain length)/3 = " + core::to_str(decomp.length(d) / 3.0), "m",
-                               "the kernel reaches 3 b on each side and must fit in the domain");
-  }
+  check_deposition(s, decomp);
   local_index_.assign(decomp.blocks().size(), -1);
   const auto lb = decomp.local_blocks(rank_);
   for (std::size_t k = 0; k < lb.size(); ++k) local_index_[lb[k]] = static_cast<int>(k);

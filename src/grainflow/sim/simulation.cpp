@@ -7,6 +7,7 @@
 #include "grainflow/core/bytes.hpp"
 #include "grainflow/core/error.hpp"
 #include "grainflow/core/log.hpp"
+#include "grainflow/cfd/case_config.hpp"
 #include "grainflow/coupling/case_config.hpp"
 #include "grainflow/io/atomic_file.hpp"
 #include "grainflow/io/checkpoint.hpp"
@@ -132,6 +133,8 @@ void Simulation::set_fluid(FluidConfig fluid) {
                            "0 with cfd.enabled = true", "steps",
                            "re-balancing a coupled run is not supported yet (the fluid keeps its blocks)");
   coupling::check_coupling_interval(fluid.coupler.coupling_interval, dem_->dt(), fluid.vans.dt);
+  cfd::check_vans_config(fluid.vans, *decomp_);  // what the solver and the void fraction will refuse at setup
+  coupling::check_deposition(fluid.coupler.deposition, *decomp_);
   fluid_config_ = std::make_unique<FluidConfig>(std::move(fluid));
 }
 
