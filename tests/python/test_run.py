@@ -210,3 +210,18 @@ def test_unsupported_combinations_are_refused_with_the_key(tmp_path):
                                              {"t0": 0.01, "t1": 0.03, "coefficients": [0.1]}]}
     with pytest.raises(grainflow.CaseError, match=r"walls\[1\]\.motion\.pieces\[1\]\.t0"):
         Simulation(grainflow.check_case(case, source=str(PILE)), out=tmp_path / "overlap")
+
+
+def test_selected_models_in_check_output_and_run_json(tmp_path, capsys):
+    """The run log and `grainflow check` name each model the engine selected, read back from the engine's own
+    configuration; run.json records them."""
+    import json
+
+    from grainflow.cli import main
+
+    assert main(["check", str(PILE)]) == 0
+    out = capsys.readouterr().out
+    rolling = grainflow.load_case(PILE)["dem"]["rolling_friction"]
+    assert f"Selecting dem.rolling_friction: {rolling}" in out
+    r = run(PILE, out=tmp_path / "m", end_time=0.0005)
+    assert json.loads((r.out / "run.json").read_text())["models"] == {"dem.rolling_friction": rolling}
