@@ -1,8 +1,9 @@
 // gf::io::CsvWriter — a CSV time series: one header line of column names,
-// then one row per output, every value with 17 significant digits (%.17g, so
-// a double reads back exactly) and the file flushed after each row, so a
-// killed run keeps every completed row. gf::io::ProbeWriter records named
-// points and appends the values sampled there. One process (rank 0) writes.
+// then one row per output, every value so that a double reads back exactly
+// (17 significant digits, %.17g, or the shortest such string as Python's
+// repr() writes it) and the file flushed after each row, so a killed run keeps
+// every completed row. gf::io::ProbeWriter records named points and appends
+// the values sampled there. One process (rank 0) writes.
 #pragma once
 
 #include <cstdio>
@@ -14,6 +15,18 @@
 
 namespace gf::io {
 
+enum class CsvNumber {
+  g17,       // %.17g: 0.10000000000000001, 2
+  shortest,  // the shortest string that reads back exactly, in Python's repr(float) form: 0.1, 2.0, 1e-05
+};
+// How rows are written and matched on append. The defaults are the plain form above.
+struct CsvStyle {
+  CsvNumber number = CsvNumber::g17;
+  std::vector<bool> integer;     // per column (or empty): written as a whole number (values must be < 2^53)
+  std::string line_end = "\n";   // "\r\n": the form of Python's csv module
+  int resume_column = 0;         // the column compared with resume_after in append mode (rows in its order)
+};
+
 class CsvWriter {
  public:
   enum class Mode {
@@ -21,14 +34,18 @@ class CsvWriter {
     append,    // continue an existing file after a restart (or start one)
   };
 
+  using Number = CsvNumber;
+  using Style = CsvStyle;
+
   CsvWriter() = default;
   // In append mode an existing file must have the same header, or the
-  // constructor throws; rows whose first column (the time) is greater than
-  // resume_after are dropped first (they were written after the checkpoint
-  // the run restarts from), by an atomic rewrite of the file. The default
-  // keeps every row. A partial last line (the run died mid-row) is dropped.
+  // constructor throws; rows whose resume column (the first: the time) is
+  // greater than resume_after are dropped first (they were written after the
+  // checkpoint the run restarts from), by an atomic rewrite of the file. The
+  // default keeps every row. A partial last line (the run died mid-row) is
+  // dropped. Kept rows are rewritten with style.line_end.
   CsvWriter(std::string path, std::vector<std::string> columns, Mode mode = Mode::truncate,
-            double resume_after = std::numeric_limits<double>::infinity());
+            double resume_after = std::numeric_limits<double>::infinity(), Style style = {});
   ~CsvWriter();
   CsvWriter(CsvWriter&& o) noexcept;
   CsvWriter& operator=(CsvWriter&& o) noexcept;
@@ -45,8 +62,16 @@ class CsvWriter {
  private:
   std::string path_;
   std::vector<std::string> columns_;
+  Style style_;
   std::FILE* f_ = nullptr;
 };
+
+// The shortest decimal string that reads back as v, formatted as Python's
+// repr(float): fixed notation with at least one digit after the point for
+// decimal exponents -4 < e < 16 ("0.0001", "2.0", "-0.0"), otherwise
+// scientific with a signed two-digit exponent ("1e-05", "1.5e+16"); "nan",
+// "inf", "-inf".
+std::string shortest_repr(double v);
 
 // Named sampling points and a CSV of the values found there: columns
 // `time`, then `<probe>.<quantity>` for every probe and quantity. The points

@@ -142,3 +142,64 @@ TEST(ProbeWriter, ColumnsPointsAndRows) {
   EXPECT_THROW(io::ProbeWriter(dir / "q.csv", {"a", "a"}, {{0, 0, 0}, {1, 1, 1}}, {"p"}), core::Error);
   EXPECT_THROW(io::ProbeWriter(dir / "q.csv", {"a"}, {}, {"p"}), core::Error);
 }
+
+TEST(CsvWriter, ShortestReprIsPythonsRepr) {
+  // Expected strings: Python 3.11 repr() of the same doubles.
+  const std::vector<std::pair<double, std::string>> cases{
+      {0.0, "0.0"},
+      {-0.0, "-0.0"},
+      {1.0, "1.0"},
+      {0.1, "0.1"},
+      {1e-5, "1e-05"},
+      {1e-4, "0.0001"},
+      {0.00012345, "0.00012345"},
+      {1e16, "1e+16"},
+      {1e15, "1000000000000000.0"},
+      {1234567890123456.0, "1234567890123456.0"},
+      {12345678901234567.0, "1.2345678901234568e+16"},
+      {1.5e-7, "1.5e-07"},
+      {2.5e300, "2.5e+300"},
+      {5e-324, "5e-324"},
+      {-1.7976931348623157e308, "-1.7976931348623157e+308"},
+      {1.0 / 3.0, "0.3333333333333333"},
+      {123456.789, "123456.789"},
+      {std::nan(""), "nan"},
+      {HUGE_VAL, "inf"},
+      {-HUGE_VAL, "-inf"},
+      {3.0e-3, "0.003"},
+      {9.81, "9.81"},
+      {100.0, "100.0"},
+  };
+  for (const auto& [v, want] : cases) EXPECT_EQ(io::shortest_repr(v), want);
+  // Read back exactly over many magnitudes.
+  double v = 1.0e-310;
+  for (int k = 0; k < 2000; ++k, v *= -1.7320508075688772) {
+    const std::string s = io::shortest_repr(v);
+    const double back = std::strtod(s.c_str(), nullptr);
+    EXPECT_EQ(std::memcmp(&back, &v, 8), 0) << s;
+  }
+}
+
+TEST(CsvWriter, PythonStyleIntegersLineEndsAndResumeColumn) {
+  ScratchDir dir;
+  const std::string path = dir / "ts.csv";
+  io::CsvWriter::Style st;
+  st.number = io::CsvWriter::Number::shortest;
+  st.integer = {false, true, false};
+  st.line_end = "\r\n";
+  st.resume_column = 1;
+  {
+    io::CsvWriter w(path, {"time", "step", "e"}, io::CsvWriter::Mode::truncate,
+                    std::numeric_limits<double>::infinity(), st);
+    for (int k = 0; k < 4; ++k) w.row({0.1 * k, 100.0 * k, k == 2 ? 1e-5 : 2.0});
+    EXPECT_THROW(w.row({0.5, 0.5, 1.0}), core::Error);  // not a whole number in an integer column
+  }
+  EXPECT_EQ(slurp(path), "time,step,e\r\n0.0,0,2.0\r\n0.1,100,2.0\r\n0.2,200,1e-05\r\n"
+                         "0.30000000000000004,300,2.0\r\n");
+  {  // restart at step 100: rows after it go, by the step column
+    io::CsvWriter w(path, {"time", "step", "e"}, io::CsvWriter::Mode::append, 100.0, st);
+    w.row({0.2, 200.0, 3.0});
+  }
+  EXPECT_EQ(slurp(path), "time,step,e\r\n0.0,0,2.0\r\n0.1,100,2.0\r\n0.2,200,3.0\r\n");
+  EXPECT_EQ(dir.tmp_files(), 0);
+}
