@@ -149,6 +149,36 @@ void VansSolver::save_state(core::ByteWriter& w) const {
   put_field(nu_t_);
 }
 
+void VansSolver::adopt_state(const VansSolver& old, const FieldRedistributor& redistribute) {
+  // The same fields as save_state(), in any layout: the redistributed copy must match this solver's blocks.
+  auto take = [&](grid::BlockField<double>& mine, const grid::BlockField<double>& theirs) {
+    grid::BlockField<double> f = redistribute(theirs);
+    if (f.num_blocks() != mine.num_blocks() || f.ghost() != mine.ghost() || f.ncomp() != mine.ncomp())
+      throw core::Error("fluid state: redistributed field does not match this solver's layout");
+    for (int b = 0; b < f.num_blocks(); ++b)
+      if (!(f.box(b) == mine.box(b)) || f.storage(b).size() != mine.storage(b).size())
+        throw core::Error("fluid state: redistributed field does not match this solver's layout");
+    mine = std::move(f);
+  };
+  time_ = old.time_;
+  dt_prev_ = old.dt_prev_;
+  step_ = old.step_;
+  G_ = old.G_;
+  cfl_warned_ = old.cfl_warned_;
+  for (int d = 0; d < 3; ++d) {
+    take(u_[d], old.u_[d]);
+    take(u_old_[d], old.u_old_[d]);
+  }
+  take(p_, old.p_);
+  take(phi_, old.phi_);
+  take(alpha_, old.alpha_);
+  take(dalpha_dt_, old.dalpha_dt_);
+  take(K_pf_, old.K_pf_);
+  take(f_exp_, old.f_exp_);
+  take(nu_t_, old.nu_t_);
+  ops_valid_ = false;
+}
+
 void VansSolver::load_state(core::ByteReader& r) {
   if (r.get<std::uint64_t>() != kStateTag) throw core::Error("fluid state: not a grainflow VANS state (wrong tag)");
   const int nb = r.get<std::int32_t>();

@@ -25,6 +25,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -92,6 +93,10 @@ struct StepReport {
   double wall_total = 0.0;           // wall time of the whole step [s]
 };
 
+// Maps a field of a solver on the run's previous layout onto the blocks of the current one, interiors and
+// ghosts, value for value (load balancing moves the cut planes between steps).
+using FieldRedistributor = std::function<grid::BlockField<double>(const grid::BlockField<double>& old)>;
+
 class VansSolver {
  public:
   VansSolver(const parallel::Decomposition& decomp, const parallel::Comm& comm, VansConfig config);
@@ -138,6 +143,9 @@ class VansSolver {
 
   void save_state(core::ByteWriter& w) const;
   void load_state(core::ByteReader& r);
+  // Takes over the state save_state() writes from `old`, a solver of the same run on another layout
+  // (this one built on the new layout), so the run continues as if the blocks had not moved.
+  void adopt_state(const VansSolver& old, const FieldRedistributor& redistribute);
 
   const grid::Grid& grid() const { return grid_; }
   const VansConfig& config() const { return cfg_; }

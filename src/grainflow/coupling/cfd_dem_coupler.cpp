@@ -276,6 +276,13 @@ void CfdDemCoupler::save_state(core::ByteWriter& w) const {
   for (int b = 0; b < U_prev_.num_blocks(); ++b) w.put_vector(U_prev_.storage(b));
 }
 
+void CfdDemCoupler::adopt_state(const CfdDemCoupler& old, const cfd::FieldRedistributor& redistribute) {
+  have_prev_ = old.have_prev_;
+  alpha_prev_ = redistribute(old.alpha_prev_);
+  if (cfg_.forces.virtual_mass) U_prev_ = redistribute(old.U_prev_);
+  timings_ = old.timings_;
+}
+
 void CfdDemCoupler::load_state(core::ByteReader& r) {
   const std::uint64_t tag = r.get<std::uint64_t>();
   if (tag != kCouplerStateTag) {

@@ -69,7 +69,10 @@ struct CouplingTimings {
 class CfdDemCoupler {
  public:
   // dem must be set up (DemSolver::setup()); fluid may be null (one-way in fluid at rest). With a fluid, its
-  // config dt must equal coupling_interval × dem.dt(). References must outlive the coupler.
+  // config dt must equal coupling_interval × dem.dt(). References must outlive the coupler. decomp is the
+  // run's one decomposition (held by reference, not copied); its stencils, halos and fields are built for the
+  // layout of construction time, so when the cuts move (load balancing) the owner builds a new coupler on
+  // the new layout and moves the state over with adopt_state().
   CfdDemCoupler(CouplerConfig cfg, const parallel::Decomposition& decomp, const parallel::Comm& comm,
                 dem::DemSolver& dem, cfd::VansSolver* fluid);
 
@@ -87,6 +90,9 @@ class CfdDemCoupler {
   // for ∂α_f/∂t), so that a restart continues bit for bit.
   void save_state(core::ByteWriter& w) const;
   void load_state(core::ByteReader& r);
+  // Takes over the state save_state() writes from `old`, a coupler of the same run on another layout;
+  // `redistribute` maps one of old's fields onto this coupler's blocks (interiors and ghosts).
+  void adopt_state(const CfdDemCoupler& old, const cfd::FieldRedistributor& redistribute);
 
  private:
   // Adds the fluid's implicit response to the held forces f of the owned particles (after the fluid step).
@@ -95,7 +101,7 @@ class CfdDemCoupler {
   void fluid_acceleration();
 
   CouplerConfig cfg_;
-  parallel::Decomposition decomp_;
+  const parallel::Decomposition& decomp_;
   parallel::Comm comm_;
   dem::DemSolver& dem_;
   cfd::VansSolver* fluid_;

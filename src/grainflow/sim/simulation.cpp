@@ -11,6 +11,7 @@
 #include "grainflow/io/checkpoint.hpp"
 #include "grainflow/io/vtk_parallel.hpp"
 #include "grainflow/parallel/load_balance.hpp"
+#include "grainflow/sim/field_redistribution.hpp"
 
 namespace gf::sim {
 namespace {
@@ -126,10 +127,6 @@ std::int64_t Simulation::global_particle_count() const {
 
 void Simulation::set_fluid(FluidConfig fluid) {
   if (set_up_) throw core::Error("Simulation::set_fluid after setup() is not supported");
-  if (load_balance_every_ > 0)
-    throw core::InputError("domain.load_balance_every", std::to_string(load_balance_every_),
-                           "0 with cfd.enabled = true", "steps",
-                           "re-balancing a coupled run is not supported yet (the fluid keeps its blocks)");
   const double dt_c = fluid.coupler.coupling_interval * dem_->dt();
   if (fluid.coupler.coupling_interval < 1)
     throw core::InputError("simulation.coupling_interval", std::to_string(fluid.coupler.coupling_interval), ">= 1",
@@ -145,15 +142,19 @@ std::int64_t Simulation::step_quantum() const {
   return fluid_config_ ? fluid_config_->coupler.coupling_interval : 1;
 }
 
-void Simulation::build_fluid() {
+void Simulation::build_fluid(bool keep_resolved) {
   if (!fluid_config_) return;
-  FluidConfig f = *fluid_config_;
-  if (!(f.coupler.deposition.r_max > 0.0)) {
-    double r = 0.0;
-    const auto& p = dem_->particles();
-    for (int i = 0; i < p.n_local; ++i) r = std::max(r, p.radius[i]);
-    f.coupler.deposition.r_max = comm_.max(r);
+  if (!keep_resolved || !resolved_fluid_) {
+    FluidConfig f = *fluid_config_;
+    if (!(f.coupler.deposition.r_max > 0.0)) {
+      double r = 0.0;
+      const auto& p = dem_->particles();
+      for (int i = 0; i < p.n_local; ++i) r = std::max(r, p.radius[i]);
+      f.coupler.deposition.r_max = comm_.max(r);
+    }
+    resolved_fluid_ = std::make_unique<FluidConfig>(std::move(f));
   }
+  const FluidConfig& f = *resolved_fluid_;
   fluid_ = std::make_unique<cfd::VansSolver>(*decomp_, comm_, f.vans);
   coupler_ = std::make_unique<coupling::CfdDemCoupler>(f.coupler, *decomp_, comm_, *dem_, fluid_.get());
 }
@@ -219,7 +220,13 @@ void Simulation::advance(std::int64_t n_steps) {
     const std::int64_t step0 = step();
     try {
       if (coupler_) {
-        for (std::int64_t k = 0; k < chunk; k += q) last_report_ = coupler_->step();
+        for (std::int64_t k = 0; k < chunk; k += q) {
+          last_report_ = coupler_->step();
+          // Coupled runs re-balance on interval ends: at the first one at or after each multiple of
+          // load_balance_every.
+          if (load_balance_every_ > 0 && step() / load_balance_every_ != (step() - q) / load_balance_every_)
+            rebalance();
+        }
       } else {
         for (std::int64_t k = 0; k < chunk; ++k) {
           dem_->step();
@@ -243,24 +250,44 @@ void Simulation::rebalance() {
   // and touching pairs and their own upkeep, ~40 instructions a unit, about
   // 35 units a particle in a packing), so that a dense region weighs more than
   // the loose front of a collapse; the balancer moves the cut planes to even it
-  // out. (Coupled runs are not re-balanced: the fluid keeps its blocks.)
+  // out. A coupled run weighs one coupling interval instead of one DEM step:
+  // a fluid cell's step, the particles' DEM work over the interval's steps and
+  // their coupling work.
   const grid::Grid& g = decomp_->grid();
   const auto shape = g.shape();
   std::vector<std::int64_t> count(static_cast<std::size_t>(shape[0]) * shape[1] * shape[2], 0);
   const auto& p = dem_->particles();
   const std::vector<std::int64_t> units = dem_->particle_work();
+  const std::int64_t q = step_quantum();
   for (int i = 0; i < p.n_local; ++i) {
     const core::Vec3 x = decomp_->wrap(p.x[i]);
     int c[3];
     for (int a = 0; a < 3; ++a) c[a] = std::clamp(g.locate(a, x[a]), 0, shape[a] - 1);
-    count[(static_cast<std::size_t>(c[2]) * shape[1] + c[1]) * shape[0] + c[0]] += units[i];
+    const std::int64_t w = fluid_ ? units[i] * q + kCouplingParticleUnits : units[i];
+    count[(static_cast<std::size_t>(c[2]) * shape[1] + c[1]) * shape[0] + c[0]] += w;
   }
   comm_.sum_inplace(count);
   constexpr double kUnitWeight = 100.0;  // an empty cell (1) is negligible beside a particle (~3500)
-  const std::vector<double> work = parallel::cell_work(g, count, kUnitWeight);
+  const std::vector<double> work =
+      parallel::cell_work(g, count, fluid_ ? 1.0 / static_cast<double>(kFluidCellUnits) : kUnitWeight);
   parallel::Decomposition next = balancer_->balance(*decomp_, work);
   if (next.cuts() == decomp_->cuts()) return;
-  *decomp_ = std::move(next);
+  if (!fluid_) {
+    *decomp_ = std::move(next);
+  } else {
+    // The fluid's blocks are the decomposition's: build the solver and the coupler on the new layout and
+    // move their state over, field by field, as it stood (interiors and ghosts).
+    const parallel::Decomposition old = *decomp_;
+    *decomp_ = std::move(next);
+    std::unique_ptr<cfd::VansSolver> old_fluid = std::move(fluid_);
+    std::unique_ptr<coupling::CfdDemCoupler> old_coupler = std::move(coupler_);
+    build_fluid(/*keep_resolved=*/true);
+    const cfd::FieldRedistributor move = [&](const grid::BlockField<double>& f) {
+      return redistribute_field(f, old, *decomp_, comm_);
+    };
+    fluid_->adopt_state(*old_fluid, move);
+    coupler_->adopt_state(*old_coupler, move);
+  }
   dem_->request_rebuild();
   ++n_rebalance_;
 }

@@ -28,7 +28,8 @@ struct DomainConfig {                       // [domain]
   std::array<std::vector<double>, 3> faces; // explicit face coordinates per axis [m] (stretched); empty: uniform
   std::array<bool, 3> periodic{false, false, false};
   std::array<int, 3> blocks{1, 1, 1};       // blocks per axis (several per rank is normal)
-  std::int64_t load_balance_every = 0;      // DEM steps between re-balancing, 0 = off
+  std::int64_t load_balance_every = 0;      // DEM steps between re-balancing, 0 = off (coupled runs: on the
+                                            // first interval end at or after each multiple)
 };
 
 // Particles to insert, as global lists: every rank passes the same lists and
@@ -76,8 +77,8 @@ class Simulation {
   void reset_clock();
 
   // Makes this a coupled CFD-DEM run; call before setup() / read_checkpoint().
-  // Load balancing is refused with a fluid (the coupler keeps its own copy
-  // of the decomposition).
+  // The fluid and the coupler work on this run's decomposition; load balancing
+  // rebuilds them on the new layout and carries their state over.
   void set_fluid(FluidConfig fluid);
   bool has_fluid() const { return fluid_config_ != nullptr; }
   cfd::VansSolver* fluid() { return fluid_.get(); }              // null before setup or without a fluid
@@ -124,7 +125,16 @@ class Simulation {
   std::vector<char> snapshot() const;
   void restore_snapshot_and_save(const std::vector<char>& snap, const std::string& why);
   void rebalance();
-  void build_fluid();  // VansSolver + CfdDemCoupler on decomp_; the DEM must be set up
+  // VansSolver + CfdDemCoupler on decomp_; the DEM must be set up. keep_resolved: reuse the config resolved
+  // at the last build (r_max), for a rebuild on a new layout in the middle of a run.
+  void build_fluid(bool keep_resolved = false);
+
+  // Load-balance weights of a coupled run, in DEM work units (~40 instructions, dem::DemSolver::particle_work)
+  // per coupling interval, from bench/RESULTS.md (AMD EPYC): the DEM runs ~1e7 particle-steps/s at ~35
+  // units a particle-step (~2.9 ns a unit); the fluid step ~2.0 us a cell (3-D cavity, 1e6 cells); the
+  // coupling ~1.07 us a particle and interval.
+  static constexpr std::int64_t kFluidCellUnits = 690;
+  static constexpr std::int64_t kCouplingParticleUnits = 370;
 
   parallel::Comm comm_;
   std::unique_ptr<parallel::Decomposition> decomp_;
@@ -138,6 +148,7 @@ class Simulation {
   bool set_up_ = false;
   std::unique_ptr<io::PvdSeries> particle_series_;
   std::unique_ptr<FluidConfig> fluid_config_;
+  std::unique_ptr<FluidConfig> resolved_fluid_;  // fluid_config_ as the current solver/coupler were built
   std::unique_ptr<cfd::VansSolver> fluid_;
   std::unique_ptr<coupling::CfdDemCoupler> coupler_;
   coupling::CouplingReport last_report_;
