@@ -2,13 +2,13 @@
 engine memory) and :func:`run` (a whole case with output, CSV time series,
 checkpoints, progress and the last good state of an unstable run).
 
-The time loop's schedule lives here; the DEM steps themselves run in C++ in
-chunks between two scheduled events, so Python adds no per-step cost.
+The time loop is the engine's (``sim::run``: the schedule, the time series,
+the checkpoints); :func:`run` validates, builds, prepares, hands the schedule
+over and receives callbacks at the output intervals.
 """
 
 from __future__ import annotations
 
-import csv
 import json
 import math
 import os
@@ -255,9 +255,6 @@ class Simulation:
         if f["pressure_solver"]["kind"] != "pfmg_pcg":
             raise _not_available("cfd.pressure_solver.kind", f["pressure_solver"]["kind"],
                                  "pfmg_pcg in this version")
-        if int(c["domain"]["load_balance_every"]) > 0:
-            raise _not_available("domain.load_balance_every", c["domain"]["load_balance_every"],
-                                 "0 with cfd.enabled = true in this version (a coupled run keeps its blocks)")
         if sum(1 for g in f["pressure_gradient"] if float(g) != 0.0) > 1:
             raise _not_available("cfd.pressure_gradient", f["pressure_gradient"],
                                  "a gradient along one axis only in this version")
@@ -583,10 +580,12 @@ class Result:
 
 
 _TS_COLUMNS = ("time", "step", "n_particles", "ke_translational", "ke_rotational", "contacts", "max_overlap_ratio")
+"""Columns of ``timeseries.csv`` (the engine writes it: ``sim::timeseries_columns``)."""
 
 
 def _checkpoint_base(out: Path, step: int) -> Path:
-    return out / "checkpoints" / f"checkpoint_{step:012d}"
+    """``out/checkpoints/checkpoint_<step, 12 digits>``, as the engine's run loop names them."""
+    return Path(_engine().Simulation.checkpoint_base(str(out), int(step)))
 
 
 def latest_checkpoint(out: str | Path) -> Path | None:
@@ -636,13 +635,6 @@ def run(case: Case | str | Path, *, out: str | Path | None = None, restart: str 
     t_end = float(end_time if end_time is not None else case["simulation"]["end_time"])
     o = case["output"]
     dt = sim.dt
-    q = sim.step_quantum  # a coupled run advances whole coupling intervals: schedule on their ends
-    every_steps = lambda t: max(1, int(round(float(t) / (dt * q)))) * q  # noqa: E731
-    n_vtk = every_steps(o["every"])
-    n_csv = every_steps(o["csv_every"])
-    n_chk = every_steps(o["checkpoint_every"]) if o["checkpoint_every"] > 0 else 0
-    n_end = -(-int(round(t_end / dt)) // q) * q
-
     if restart:
         base = latest_checkpoint(out) if restart is True else Path(restart)
         if base is None:
@@ -650,82 +642,40 @@ def run(case: Case | str | Path, *, out: str | Path | None = None, restart: str 
         sim.read_checkpoint(base)
     else:
         sim.engine.setup()
-
-    ts_path = out / "timeseries.csv"
-    if root:
-        rows = []
-        if restart and ts_path.exists():
-            with open(ts_path, newline="") as f:
-                rows = [r for r in csv.reader(f)][1:]
-            rows = [r for r in rows if int(r[1]) <= sim.step]
-        with open(ts_path, "w", newline="") as f:
-            w = csv.writer(f)
-            w.writerow(_TS_COLUMNS)
-            w.writerows(rows)
-    vtk_index = sim.step // n_vtk
-
-    def write_csv_row():
-        d = sim.diagnostics()
-        if root:
-            with open(ts_path, "a", newline="") as f:
-                csv.writer(f).writerow([repr(float(d[c])) if isinstance(d[c], float) else d[c] for c in _TS_COLUMNS])
-
-    def write_vtk():
-        nonlocal vtk_index
-        if o["particles"]:
-            sim.engine.write_particles(str(out), "particles", vtk_index)
-        if o.get("fluid") and case["cfd"].get("enabled"):
-            sim.engine.write_fluid(str(out), "fluid", vtk_index)
-        vtk_index += 1
-
-    if not restart and case["prepare"]:
+    prepared = bool(not restart and case["prepare"])
+    if prepared:
         from grainflow.prepare import prepare
 
         say = (lambda m: print(f"[grainflow] {m}", flush=True)) if root else None
         prepare(sim, out, log=say)
-        # The packing at t = 0 as a checkpoint: `--restart` continues from it, and a variant of the case
-        # (other materials, spec §4 step 9) can start from the same packing.
-        sim.write_checkpoint(_checkpoint_base(out, 0))
-    if not restart:
-        write_vtk()
-        write_csv_row()
     show = case["simulation"]["progress"] if progress is None else progress
     bar = Progress(sim.time, t_end, enabled=bool(show) and root)
     wall0 = _time.perf_counter()
     n_particles = max(sim.engine.n_global, 1)
     step0 = sim.step
-    chunk_cap = max(1, 2000 // q) * q
-    while sim.step < n_end:
-        s = sim.step
-        stop = False
-        nxt = min(n_end, (s // n_vtk + 1) * n_vtk, (s // n_csv + 1) * n_csv, s + chunk_cap)
-        if n_chk:
-            nxt = min(nxt, (s // n_chk + 1) * n_chk)
-        sim.advance(steps=nxt - s)
-        s = sim.step
-        if s % n_vtk == 0:
-            write_vtk()
-            if callback is not None and callback(sim) is False:
-                stop = True
-        if s % n_csv == 0:
-            write_csv_row()
-        if n_chk and s % n_chk == 0:
-            sim.write_checkpoint(_checkpoint_base(out, s))
-        bar.update(sim.time, (s - step0) * n_particles)
-        if stop:
-            break
+    # The time loop is the engine's (sim::run): it writes the output, the time series and the checkpoints and
+    # calls back here at each output (the user's callback may stop the run) and after each chunk (progress).
+    # A prepared packing is checkpointed at t = 0: `--restart` continues from it, and a variant of the case
+    # (other materials) can start from the same packing.
+    on_output = (lambda: callback(sim) is not False) if callback is not None else None
+    fluid_out = bool(o.get("fluid") and case["cfd"].get("enabled"))
+    r = sim.engine.run(str(out), t_end, float(o["every"]), float(o["csv_every"]),
+                       float(o["checkpoint_every"]) if o["checkpoint_every"] > 0 else 0.0,
+                       particles=bool(o["particles"]), fluid=fluid_out, restart=bool(restart),
+                       checkpoint_at_start=prepared, on_output=on_output,
+                       on_progress=lambda: bar.update(sim.time, (sim.step - step0) * n_particles))
     bar.close()
-    final = _checkpoint_base(out, sim.step)
-    sim.write_checkpoint(final)
+    ts_path = Path(r["timeseries"])
+    final = Path(r["checkpoint"])
     wall = _time.perf_counter() - wall0
     n_global = sim.engine.n_global  # collective: every rank calls it
     files = {"timeseries": ts_path, "particles": out / "particles.pvd", "checkpoint": final,
              "case": out / "case.resolved.toml"}
-    if o.get("fluid") and case["cfd"].get("enabled"):
+    if fluid_out:
         files["fluid"] = out / "fluid.pvd"
     if root:
         info = {"case": str(case.source), "time": sim.time, "steps": sim.step, "wall_time_s": wall,
-                "ranks": sim.nranks, "particles": n_global, "dt": dt,
+                "ranks": sim.nranks, "particles": n_global, "dt": dt, "rebalances": sim.engine.rebalance_count,
                 "rayleigh_time": sim.engine.rayleigh_time, "hertz_time": sim.engine.hertz_time,
                 "dt_over_bound": dt / (0.2 * min(sim.engine.rayleigh_time, sim.engine.hertz_time))
                 if sim.engine.rayleigh_time > 0 else None,

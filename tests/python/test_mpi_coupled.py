@@ -64,3 +64,57 @@ def test_two_ranks_stacked_in_z_match_one_rank(tmp_path, virtual_mass):
     va, vb = np.sqrt(2 * a["ke_translational"] / m), np.sqrt(2 * b["ke_translational"] / m)
     assert va[-1] > 0.2  # it fell through the cut at close to its terminal velocity (0.31 m/s)
     assert np.max(np.abs(va - vb) / np.maximum(va, 1e-3)) < 1e-9
+
+
+def _cloud_case(tmp_path: Path, load_balance_every: int, virtual_mass: bool = False) -> Path:
+    """64 spheres of cases/settling_3mm in a 4 x 4 x 4 lattice (7 mm apart) in the upper half of the column, cut
+    into 8 blocks along z (4 a rank on 2 ranks): the particles' work (DEM, coupling) pulls the cuts towards the cloud
+    at the first re-balancing, and they follow it down as it settles; by t = 0.1 s the cut between the two ranks
+    has moved too."""
+    data = tomllib.loads(SETTLING.read_text())
+    data["domain"]["blocks"] = [1, 1, 8]
+    data["domain"]["load_balance_every"] = load_balance_every
+    if virtual_mass:  # the last interval's cell velocity (for Du/Dt) must move with the blocks too
+        data["coupling"]["forces"] = ["drag", "pressure_gradient", "viscous", "buoyancy", "virtual_mass"]
+        data["coupling"]["virtual_mass_coefficient"] = 0.5
+    data["simulation"]["end_time"] = 0.12
+    data["output"]["csv_every"] = 0.001
+    data["output"]["every"] = 0.04
+    s = 0.007
+    rows = ["x,y,z,radius"] + [f"{(i - 1.5) * s!r},{(j - 1.5) * s!r},{0.12 + k * s!r},0.0015"
+                               for i in range(4) for j in range(4) for k in range(4)]
+    cloud = tmp_path / "cloud.csv"
+    cloud.write_text("\n".join(rows) + "\n")
+    data["insert"][0]["file"] = str(cloud)
+    path = tmp_path / f"cloud_lb{load_balance_every}_vm{int(virtual_mass)}.toml"
+    path.write_text(grainflow.check_case(data, source=str(SETTLING)).to_toml())
+    return path
+
+
+@pytest.mark.parametrize("virtual_mass", [False, True])
+def test_coupled_load_balancing_on_two_ranks_matches_one_rank(tmp_path, virtual_mass):
+    """A coupled run re-balanced on 2 ranks equals the plain run on 1 rank (same tolerance and reason as
+    test_two_ranks_stacked_in_z_match_one_rank: a fluid field lost or misplaced when the blocks move — a stale
+    ∂α_f/∂t history, a zeroed ghost layer, a velocity moved to the wrong cell — changes the drag on the spheres
+    far above round-off)."""
+    import json
+
+    from grainflow.simulation import Simulation
+
+    plain, balanced = _cloud_case(tmp_path, 0, virtual_mass), _cloud_case(tmp_path, 500, virtual_mass)
+    probe = Simulation(balanced, out=tmp_path / "probe")
+    probe.engine.setup()
+    cuts0 = probe.engine.decomposition_cuts()[2]
+    probe.advance(until=0.005)
+    assert probe.engine.rebalance_count > 0 and probe.engine.decomposition_cuts()[2] != cuts0
+    one = run_cli(["run", str(plain), "--out", str(tmp_path / "np1"), "--no-progress"])
+    assert one.returncode == 0, one.stderr
+    two = run_cli(["run", str(balanced), "--out", str(tmp_path / "np2"), "--no-progress"], ranks=2)
+    assert two.returncode == 0, two.stderr
+    info = json.loads((tmp_path / "np2" / "run.json").read_text())
+    assert info["rebalances"] >= 3  # the cuts moved at the start and again (twice) as the cloud fell
+    a, b = read_timeseries(tmp_path / "np1" / "timeseries.csv"), read_timeseries(tmp_path / "np2" / "timeseries.csv")
+    assert np.array_equal(a["time"], b["time"]) and a["time"][-1] == pytest.approx(0.12)
+    assert np.all(b["ke_translational"][1:] > 0)
+    rel = np.abs(a["ke_translational"] - b["ke_translational"]) / np.maximum(a["ke_translational"], 1e-30)
+    assert np.max(rel[1:]) < 1e-9

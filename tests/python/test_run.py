@@ -64,9 +64,32 @@ def test_restart_is_bit_for_bit(tmp_path):
     assert np.array_equal(s["id"], c["id"])
     assert np.array_equal(s["x"], c["x"]), "restart diverged from the straight run"
     assert np.array_equal(s["v"], c["v"])
-    # The restarted time series continues without duplicated rows.
+    # The restarted time series continues without duplicated rows: the file is the straight run's, byte for byte.
     t = cont.timeseries()["time"]
     assert np.all(np.diff(t) > 0)
+    assert (cont.out / "timeseries.csv").read_bytes() == (straight.out / "timeseries.csv").read_bytes()
+
+
+def test_timeseries_is_written_in_the_python_csv_form(tmp_path):
+    """The engine writes timeseries.csv as Python's csv module with repr() of the floats did (the form of every
+    earlier run's file): re-writing the parsed rows that way gives the same bytes."""
+    import csv
+    import io
+
+    res = run(PILE, out=tmp_path / "a", end_time=0.02)
+    raw = (res.out / "timeseries.csv").read_bytes()
+    with open(res.out / "timeseries.csv", newline="") as f:
+        rows = list(csv.reader(f))
+    assert tuple(rows[0]) == grainflow.simulation._TS_COLUMNS == tuple(grainflow._engine.Simulation.timeseries_columns())
+    assert len(rows) == 1 + 3  # t = 0 and every output.csv_every (= output.every, 10 ms)
+    buf = io.StringIO(newline="")
+    w = csv.writer(buf)
+    w.writerow(rows[0])
+    for r in rows[1:]:
+        w.writerow([str(int(v)) if c in ("step", "n_particles", "contacts") else repr(float(v))
+                    for c, v in zip(rows[0], r)])
+    assert buf.getvalue().encode() == raw
+    assert rows[-1][1] == "20000" and float(rows[-1][0]) == pytest.approx(0.02)
 
 
 def test_particle_view_detects_relayout(tmp_path):

@@ -124,7 +124,9 @@ DOMAIN = Table(
         Key("blocks", "ivec3", "-", "Number of blocks per axis the grid is cut into (several per rank is normal).",
             [1, 1, 1], range=ge(1)),
         Key("load_balance_every", "int", "-", "Recompute the block cuts every this many DEM steps (0 = never), "
-            "evening out the DEM work (neighbour-list and touching pairs, particles) over the ranks; DEM-only runs.",
+            "evening out the work over the ranks: the DEM work (neighbour-list and touching pairs, particles) and, "
+            "with cfd.enabled, the fluid cells and the coupling (then at the first coupling-interval end at or "
+            "after each multiple; the fluid state moves to the new blocks unchanged).",
             0, range=ge(0)),
         Key("stretching", "tables", "", "Optional non-uniform spacing, one entry per stretched axis.", [],
             sub=STRETCHING),

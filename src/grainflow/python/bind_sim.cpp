@@ -13,6 +13,7 @@
 #include "grainflow/coupling/drag/drag_law.hpp"
 #include "grainflow/coupling/force_set.hpp"
 #include "grainflow/dem/stl_reader.hpp"
+#include "grainflow/sim/runner.hpp"
 #include "grainflow/sim/simulation.hpp"
 
 namespace nb = nanobind;
@@ -317,6 +318,54 @@ void bind_sim(nb::module_& m) {
           "x, y, z, r, type, flags, tag, id of every particle on every rank, flat (8 per particle), in rank order "
           "(collective).")
       .def("setup", &sim::Simulation::setup)
+      .def(
+          "run",
+          [](sim::Simulation& s, const std::string& out_dir, double end_time, double output_every, double csv_every,
+             double checkpoint_every, bool particles, bool fluid, bool restart, bool checkpoint_at_start,
+             std::int64_t chunk_max, nb::object on_output, nb::object on_progress) {
+            sim::RunSchedule sc;
+            sc.out_dir = out_dir;
+            sc.end_time = end_time;
+            sc.output_every = output_every;
+            sc.csv_every = csv_every;
+            sc.checkpoint_every = checkpoint_every;
+            sc.particles = particles;
+            sc.fluid = fluid;
+            sc.restart = restart;
+            sc.checkpoint_at_start = checkpoint_at_start;
+            sc.chunk_max = chunk_max;
+            sim::RunHooks h;
+            // The loop runs without the GIL; a hook takes it back for its Python call.
+            if (!on_output.is_none())
+              h.on_output = [on_output]() {
+                nb::gil_scoped_acquire gil;
+                return nb::cast<bool>(on_output());
+              };
+            if (!on_progress.is_none())
+              h.on_progress = [on_progress]() {
+                nb::gil_scoped_acquire gil;
+                on_progress();
+              };
+            sim::RunResult r;
+            {
+              nb::gil_scoped_release nogil;
+              r = sim::run(s, sc, h);
+            }
+            nb::dict d;
+            d["timeseries"] = r.timeseries;
+            d["checkpoint"] = r.checkpoint;
+            d["stopped"] = r.stopped;
+            return d;
+          },
+          nb::arg("out_dir"), nb::arg("end_time"), nb::arg("output_every"), nb::arg("csv_every"),
+          nb::arg("checkpoint_every") = 0.0, nb::arg("particles") = true, nb::arg("fluid") = false,
+          nb::arg("restart") = false, nb::arg("checkpoint_at_start") = false, nb::arg("chunk_max") = 2000,
+          nb::arg("on_output").none() = nb::none(), nb::arg("on_progress").none() = nb::none(),
+          "The whole time loop (sim::run): output, time series, checkpoints to end_time [s] (collective). "
+          "on_output() after each scheduled output returns False to stop; on_progress() after each chunk.")
+      .def_static("checkpoint_base", &sim::checkpoint_base, nb::arg("out_dir"), nb::arg("step"),
+                  "<out_dir>/checkpoints/checkpoint_<step, 12 digits> (the run's checkpoint naming).")
+      .def_static("timeseries_columns", &sim::timeseries_columns, "Column names of timeseries.csv.")
       .def("advance", &sim::Simulation::advance, nb::arg("n_steps"), nb::call_guard<nb::gil_scoped_release>())
       .def("set_health_every", &sim::Simulation::set_health_every)
       .def("set_last_good_base", &sim::Simulation::set_last_good_base)

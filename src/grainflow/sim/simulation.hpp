@@ -1,8 +1,8 @@
 // gf::sim::Simulation — one run on this rank: the decomposition shared by
-// fluid and particles, the DEM solver, output and checkpoints, and the
-// "last good state" kept for a run that goes unstable. The time loop's
-// schedule (output, probes, checkpoints) is driven from Python in chunks of
-// DEM steps; the steps themselves never leave C++.
+// fluid and particles, the DEM solver, output and checkpoints, load
+// balancing, and the "last good state" kept for a run that goes unstable.
+// The whole run's schedule (output, time series, checkpoints) is sim::run
+// (runner.hpp), which advances this object in chunks of DEM steps.
 // Docs: docs/decisions/0002-determinism.md (restart), README (Python API).
 #pragma once
 

@@ -1,0 +1,115 @@
+// gf::sim::run (see runner.hpp).
+#include "grainflow/sim/runner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "grainflow/core/error.hpp"
+#include "grainflow/io/csv_writer.hpp"
+
+namespace gf::sim {
+namespace {
+
+// The time-series row written by the earlier Python driver: repr() of the floats, plain integers, and the
+// csv module's "\r\n" line end, so files are byte for byte the same as before.
+io::CsvWriter::Style timeseries_style() {
+  io::CsvWriter::Style s;
+  s.number = io::CsvWriter::Number::shortest;
+  s.integer = {false, true, true, false, false, true, false};
+  s.line_end = "\r\n";
+  s.resume_column = 1;  // the step: a restart keeps the rows up to its checkpoint's step
+  return s;
+}
+
+std::vector<double> timeseries_row(const Simulation& sim) {
+  const auto ke = sim.dem().kinetic_energy();  // collective, as the counts below
+  const double n = static_cast<double>(sim.global_particle_count());
+  const double contacts = static_cast<double>(sim.dem().contact_count());
+  const double overlap = sim.dem().max_overlap_ratio();
+  return {sim.time(), static_cast<double>(sim.step()), n, ke.translational, ke.rotational, contacts, overlap};
+}
+
+}  // namespace
+
+const std::vector<std::string>& timeseries_columns() {
+  static const std::vector<std::string> c{"time",         "step",     "n_particles",      "ke_translational",
+                                          "ke_rotational", "contacts", "max_overlap_ratio"};
+  return c;
+}
+
+std::string checkpoint_base(const std::string& out_dir, std::int64_t step) {
+  char b[32];
+  std::snprintf(b, sizeof b, "checkpoint_%012lld", static_cast<long long>(step));
+  return out_dir + "/checkpoints/" + b;
+}
+
+std::int64_t steps_of(double every, double dt, std::int64_t q) {
+  // nearbyint: ties to even, as Python's round() which set these steps before.
+  const double n = std::nearbyint(every / (dt * static_cast<double>(q)));
+  return std::max<std::int64_t>(1, static_cast<std::int64_t>(n)) * q;
+}
+
+RunResult run(Simulation& sim, const RunSchedule& s, const RunHooks& hooks) {
+  if (!sim.is_set_up()) sim.setup();
+  if (s.out_dir.empty()) throw core::Error("sim::run: no output folder");
+  if (s.fluid && !sim.fluid()) throw core::Error("sim::run: fluid output asked for a run without a fluid");
+  const bool root = sim.comm().rank() == 0;
+  const double dt = sim.dem().dt();
+  const std::int64_t q = sim.step_quantum();
+  const std::int64_t n_vtk = steps_of(s.output_every, dt, q);
+  const std::int64_t n_csv = steps_of(s.csv_every, dt, q);
+  const std::int64_t n_chk = s.checkpoint_every > 0 ? steps_of(s.checkpoint_every, dt, q) : 0;
+  const std::int64_t end_raw = static_cast<std::int64_t>(std::nearbyint(s.end_time / dt));
+  const std::int64_t n_end = (end_raw + q - 1) / q * q;  // ceil to whole intervals (end_raw >= 0)
+
+  RunResult res;
+  res.timeseries = s.out_dir + "/timeseries.csv";
+  std::unique_ptr<io::CsvWriter> csv;
+  if (root)
+    csv = std::make_unique<io::CsvWriter>(res.timeseries, timeseries_columns(),
+                                          s.restart ? io::CsvWriter::Mode::append : io::CsvWriter::Mode::truncate,
+                                          static_cast<double>(sim.step()), timeseries_style());
+  auto write_row = [&] {
+    const std::vector<double> row = timeseries_row(sim);
+    if (csv) csv->row(row);
+  };
+  int vtk_index = static_cast<int>(sim.step() / n_vtk);
+  auto write_output = [&] {
+    if (s.particles) sim.write_particles(s.out_dir, "particles", vtk_index);
+    if (s.fluid) sim.write_fluid(s.out_dir, "fluid", vtk_index);
+    ++vtk_index;
+  };
+
+  if (s.checkpoint_at_start) sim.write_checkpoint(checkpoint_base(s.out_dir, sim.step()));
+  if (!s.restart) {
+    write_output();
+    write_row();
+  }
+  const std::int64_t chunk_cap = std::max<std::int64_t>(1, s.chunk_max / q) * q;
+  while (sim.step() < n_end) {
+    std::int64_t st = sim.step();
+    std::int64_t next = std::min({n_end, (st / n_vtk + 1) * n_vtk, (st / n_csv + 1) * n_csv, st + chunk_cap});
+    if (n_chk) next = std::min(next, (st / n_chk + 1) * n_chk);
+    sim.advance(next - st);
+    st = sim.step();
+    bool stop = false;
+    if (st % n_vtk == 0) {
+      write_output();
+      if (hooks.on_output && !hooks.on_output()) stop = true;
+    }
+    if (st % n_csv == 0) write_row();
+    if (n_chk && st % n_chk == 0) sim.write_checkpoint(checkpoint_base(s.out_dir, st));
+    if (hooks.on_progress) hooks.on_progress();
+    if (stop) {
+      res.stopped = true;
+      break;
+    }
+  }
+  res.checkpoint = checkpoint_base(s.out_dir, sim.step());
+  sim.write_checkpoint(res.checkpoint);
+  return res;
+}
+
+}  // namespace gf::sim
