@@ -118,3 +118,42 @@ def test_coupled_load_balancing_on_two_ranks_matches_one_rank(tmp_path, virtual_
     assert np.all(b["ke_translational"][1:] > 0)
     rel = np.abs(a["ke_translational"] - b["ke_translational"]) / np.maximum(a["ke_translational"], 1e-30)
     assert np.max(rel[1:]) < 1e-9
+
+
+def test_coupled_load_balanced_restart_is_bit_for_bit(tmp_path):
+    """A re-balanced coupled run on 2 ranks restarted from a checkpoint taken after the cuts moved continues
+    bit for bit: the checkpoint holds the cuts, and the fluid is rebuilt on them before its state is read."""
+    import json
+
+    case = _cloud_case(tmp_path, 500)
+    text = case.read_text().replace("checkpoint_every = 0.0", "checkpoint_every = 0.04")
+    assert "checkpoint_every = 0.04" in text
+    case.write_text(text)
+    straight = run_cli(["run", str(case), "--out", str(tmp_path / "straight"), "--no-progress"], ranks=2)
+    assert straight.returncode == 0, straight.stderr
+    first = run_cli(["run", str(case), "--out", str(tmp_path / "re"), "--end-time", "0.08", "--no-progress"],
+                    ranks=2)
+    assert first.returncode == 0, first.stderr
+    assert json.loads((tmp_path / "re" / "run.json").read_text())["rebalances"] >= 2
+    cont = run_cli(["run", str(case), "--out", str(tmp_path / "re"), "--restart", "--no-progress"], ranks=2)
+    assert cont.returncode == 0, cont.stderr
+    for name in ("timeseries.csv", "checkpoints/checkpoint_000000012000.rank00000.gfc"):
+        assert (tmp_path / "re" / name).exists(), name
+    assert (tmp_path / "re" / "timeseries.csv").read_bytes() == (tmp_path / "straight" / "timeseries.csv").read_bytes()
+    a, b = _final_particles(tmp_path / "straight"), _final_particles(tmp_path / "re")
+    assert np.array_equal(a["x"], b["x"]) and np.array_equal(a["v"], b["v"])
+
+
+def _final_particles(out: Path) -> dict[str, np.ndarray]:
+    import xml.etree.ElementTree as ET
+
+    meshio = pytest.importorskip("meshio")
+    last = ET.parse(out / "particles.pvd").getroot().findall(".//DataSet")[-1].get("file")
+    ids, x, v = [], [], []
+    for piece in ET.parse(out / last).getroot().iter("Piece"):
+        m = meshio.read(str((out / last).parent / piece.get("Source")))
+        ids.append(m.point_data["id"])
+        x.append(m.points)
+        v.append(m.point_data["v"])
+    order = np.argsort(np.concatenate(ids))
+    return {"x": np.concatenate(x)[order], "v": np.concatenate(v)[order]}
