@@ -233,3 +233,16 @@ def test_unsupported_combinations_are_refused_with_the_key(tmp_path):
                                              {"t0": 0.01, "t1": 0.03, "coefficients": [0.1]}]}
     with pytest.raises(grainflow.CaseError, match=r"walls\[1\]\.motion\.pieces\[1\]\.t0"):
         Simulation(grainflow.check_case(case, source=str(PILE)), out=tmp_path / "overlap")
+
+
+def test_callback_error_reaches_the_caller(tmp_path):
+    """The engine's loop calls the callback; an exception raised there comes back to run()'s caller as it was."""
+    seen = []
+
+    def cb(sim):
+        seen.append(sim.step)
+        raise ValueError("stop here")
+
+    with pytest.raises(ValueError, match="stop here"):
+        run(PILE, out=tmp_path, end_time=0.02, callback=cb)
+    assert seen == [10000]
