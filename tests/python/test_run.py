@@ -246,3 +246,18 @@ def test_callback_error_reaches_the_caller(tmp_path):
     with pytest.raises(ValueError, match="stop here"):
         run(PILE, out=tmp_path, end_time=0.02, callback=cb)
     assert seen == [10000]
+
+
+def test_selected_models_in_check_output_and_run_json(tmp_path, capsys):
+    """The run log and `grainflow check` name each model the engine selected, read back from the engine's own
+    configuration; run.json records them."""
+    import json
+
+    from grainflow.cli import main
+
+    assert main(["check", str(PILE)]) == 0
+    out = capsys.readouterr().out
+    rolling = grainflow.load_case(PILE)["dem"]["rolling_friction"]
+    assert f"Selecting dem.rolling_friction: {rolling}" in out
+    r = run(PILE, out=tmp_path / "m", end_time=0.0005)
+    assert json.loads((r.out / "run.json").read_text())["models"] == {"dem.rolling_friction": rolling}

@@ -7,6 +7,8 @@
 #include "grainflow/core/bytes.hpp"
 #include "grainflow/core/error.hpp"
 #include "grainflow/core/log.hpp"
+#include "grainflow/cfd/case_config.hpp"
+#include "grainflow/coupling/case_config.hpp"
 #include "grainflow/io/atomic_file.hpp"
 #include "grainflow/io/checkpoint.hpp"
 #include "grainflow/io/vtk_parallel.hpp"
@@ -127,14 +129,9 @@ std::int64_t Simulation::global_particle_count() const {
 
 void Simulation::set_fluid(FluidConfig fluid) {
   if (set_up_) throw core::Error("Simulation::set_fluid after setup() is not supported");
-  const double dt_c = fluid.coupler.coupling_interval * dem_->dt();
-  if (fluid.coupler.coupling_interval < 1)
-    throw core::InputError("simulation.coupling_interval", std::to_string(fluid.coupler.coupling_interval), ">= 1",
-                           "-");
-  if (std::abs(fluid.vans.dt - dt_c) > 1e-12 * dt_c)
-    throw core::InputError("cfd.dt", core::to_str(fluid.vans.dt),
-                           "coupling_interval × dem.dt = " + core::to_str(dt_c), "s",
-                           "one fluid step per coupling interval (spec physics §4.1)");
+  coupling::check_coupling_interval(fluid.coupler.coupling_interval, dem_->dt(), fluid.vans.dt);
+  cfd::check_vans_config(fluid.vans, *decomp_);  // what the solver and the void fraction will refuse at setup
+  coupling::check_deposition(fluid.coupler.deposition, *decomp_);
   fluid_config_ = std::make_unique<FluidConfig>(std::move(fluid));
 }
 
