@@ -1,6 +1,6 @@
 """The ``grainflow`` command line: run, check, report, bench, --version.
 
-    grainflow run CASE.toml [--out DIR] [--restart [BASE]] [--end-time T] [--no-progress]
+    grainflow run CASE.toml [--out DIR] [--restart [BASE]] [--end-time T] [--no-progress] [--smoke N]
     grainflow check CASE.toml
     grainflow report [run|collapse] RUN_DIR
     grainflow validate settling --out DIR --quick [--void-fraction NAME] [--correction]
@@ -53,7 +53,14 @@ def _cmd_run(args) -> int:
     restart = None
     if args.restart is not None:
         restart = True if args.restart == "latest" else args.restart
-    result = run(args.case, out=args.out, restart=restart, progress=False if args.no_progress else None,
+    case = args.case
+    if args.smoke is not None:
+        from grainflow.prepare import smoke_case
+
+        if args.end_time is not None:
+            raise ValueError("run --smoke N sets the end time (N steps); give --smoke or --end-time, not both")
+        case = smoke_case(load_case(args.case), args.smoke, particles=args.smoke_particles)
+    result = run(case, out=args.out, restart=restart, progress=False if args.no_progress else None,
                  end_time=args.end_time)
     if _rank() == 0:
         print(f"grainflow: run finished at t = {result.time:.6g} s after {result.steps} steps "
@@ -186,6 +193,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="continue from a checkpoint base (default: the newest in OUT/checkpoints)")
     r.add_argument("--end-time", type=float, default=None, help="stop at this simulated time [s]")
     r.add_argument("--no-progress", action="store_true", help="no progress display")
+    r.add_argument("--smoke", type=int, metavar="N", default=None,
+                   help="short form for a quick check: N DEM steps of the run and of every settle step, at most "
+                        "--smoke-particles particles per insert group (grainflow.prepare.smoke_case)")
+    r.add_argument("--smoke-particles", type=int, metavar="P", default=200,
+                   help="with --smoke: particles per random or lattice insert group at most (default 200)")
     r.set_defaults(func=_cmd_run)
 
     c = sub.add_parser("check", help="validate a case and print it resolved, with derived quantities")

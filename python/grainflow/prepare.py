@@ -13,6 +13,9 @@ step), ``packing.csv`` (x, y, z, radius, type = index into ``[[materials]]``,
 frozen = 0/1, tag of every particle at the end; an ``[[insert]] kind = "file"``
 reads it, with its tags, ignoring type and frozen) and ``packing.json`` (counts, porosities by
 :func:`grainflow.analysis.packing.packing_summary`, preparation time).
+
+:func:`smoke_case` caps a case at a few steps (``grainflow run CASE --smoke N``): every step of the case runs,
+in its order, for a few DEM steps with few particles, so that a case that no longer runs shows in seconds.
 """
 
 from __future__ import annotations
@@ -26,7 +29,7 @@ import numpy as np
 from grainflow.analysis.packing import packing_summary
 from grainflow.insertion import FLAG_FROZEN
 
-__all__ = ["PreparationError", "prepare", "write_packing_csv"]
+__all__ = ["PreparationError", "prepare", "smoke_case", "write_packing_csv"]
 
 
 class PreparationError(RuntimeError):
@@ -34,6 +37,52 @@ class PreparationError(RuntimeError):
 
 
 _COLUMNS = ["prep_time", "step_index", "kind", "n_particles", "ke_translational", "ke_rotational", "changed"]
+
+
+def smoke_case(case, steps: int = 200, *, particles: int = 200):
+    """The case capped at a few steps: the short form of a case for the fast test tier.
+
+    Everything else stays as the case says (domain, materials, walls and their motion, models, the order and
+    kind of every ``[[prepare]]`` step), so that a case that no longer runs fails in seconds instead of after
+    the full preparation and run.
+
+    Parameters
+    ----------
+    case : Case
+        The case (:func:`grainflow.load_case`).
+    steps : int, optional (default is 200)
+        DEM steps of the run (``simulation.end_time`` = steps × ``dem.dt``; a coupled run rounds up to whole
+        coupling intervals) and of every ``[[prepare]] kind = "settle"`` step, whose energy criterion or time
+        becomes a settling time of steps × ``dem.dt`` (so the step cannot fail on its criterion).
+    particles : int, optional (default is 200)
+        Upper limit of the particles of every random or lattice ``[[insert]]`` group (``count``); groups read
+        from a file keep their particles.
+
+    Returns
+    -------
+    Case
+        Validated again; the VTK and CSV output come at t = 0 and at the end only.
+    """
+    from grainflow.case import check_case
+
+    if int(steps) < 1 or int(particles) < 1:
+        raise ValueError(f"smoke: steps = {steps} and particles = {particles} must be >= 1")
+    d = case.to_dict()
+    t = int(steps) * float(d["dem"]["dt"])
+    d["simulation"]["end_time"] = t
+    d["output"]["every"] = t
+    d["output"]["csv_every"] = t
+    for g in d["insert"]:
+        if g["kind"] in ("random", "lattice"):
+            g.pop("packing", None)
+            g["count"] = min(int(g.get("count") or particles), int(particles))
+    for st in d["prepare"]:
+        if st["kind"] == "settle":
+            for k in ("until_ke", "until_ke_per_particle", "min_time", "max_time"):
+                st.pop(k, None)
+            st["time"] = t
+            st["check_every"] = t
+    return check_case(d, case.source)
 
 
 def _select(st: dict, x: np.ndarray) -> np.ndarray:
