@@ -15,6 +15,7 @@ import os
 import re
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -35,7 +36,9 @@ def _bench(name: str) -> tuple[list[str], str]:
     peer = PEERS.get(name)
     if peer and shutil.which(peer) is None:
         pytest.fail(f"{peer} not found: `make bench-deps` installs the benchmark peers (Debian packages)")
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    # bench/run's helpers call python3; the test's interpreter (the project's venv, with numpy) comes first.
+    path = os.pathsep.join([str(Path(sys.executable).parent), os.environ.get("PATH", "")])
+    env = dict(os.environ, PATH=path, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     p = subprocess.run([str(RUN), name, "--smoke"], cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
     out = p.stdout + p.stderr
     assert p.returncode == 0, f"bench/run {name} --smoke exited {p.returncode}:\n{out[-4000:]}"

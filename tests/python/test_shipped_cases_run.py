@@ -127,6 +127,15 @@ def test_every_stored_summary_belongs_to_a_shipped_case():
     assert stored == expected
 
 
+@pytest.mark.parametrize("name", NAMES)
+def test_shipped_case_has_a_readme(name):
+    """What it is, how to run it (the exact command), what to look at (STYLE.md §4.4)."""
+    text = (ROOT / "cases" / name / "README.md").read_text(encoding="utf-8")
+    for section in ("## Features", "## Description", "## Running", "## Post-processing", "## Results"):
+        assert section in text, f"cases/{name}/README.md has no {section!r}"
+    assert f"grainflow run cases/{name}/case.toml --out " in text
+
+
 def test_smoke_case_changes_only_the_caps():
     """The short form is the case as shipped apart from its documented caps."""
     from grainflow import load_case
