@@ -163,3 +163,15 @@ def test_smoke_case_changes_only_the_caps():
         for section, key in capped:
             a[section].pop(key), b[section].pop(key)
         assert a == b, name
+
+
+def test_smoke_refuses_bad_caps(capsys):
+    from grainflow import load_case
+    from grainflow.cli import main
+    from grainflow.prepare import smoke_case
+
+    case = ROOT / "cases" / "demo_collapse" / "case.toml"
+    assert main(["run", str(case), "--smoke", "5", "--end-time", "0.1"]) == 2
+    assert "give --smoke or --end-time, not both" in capsys.readouterr().err
+    with pytest.raises(ValueError, match="must be >= 1"):
+        smoke_case(load_case(case), 0)
