@@ -5,7 +5,8 @@ and OpenFOAM's icoFoam for ``fluid``; ``coupling`` has no peer) on a tiny case f
 and these tests check what a user relies on: exit status 0 and the last line in the format bench/README.md
 documents, with positive finite figures. Timings never decide pass or fail: no speed is compared with anything.
 The peers are Debian packages (``make bench-deps`` installs them; ``make test`` depends on it).
-About 35 s for the three on the 2-core development machine (dem ~15 s, fluid ~10 s, coupling ~3 s).
+13–25 s for the three on the 2-core development machine, shared with other jobs (dem 7–13 s, fluid 4–10 s,
+coupling 2–3 s).
 """
 
 from __future__ import annotations
