@@ -1,6 +1,6 @@
 """The ``grainflow`` command line: run, check, report, bench, --version.
 
-    grainflow run CASE.toml [--out DIR] [--restart [BASE]] [--end-time T] [--no-progress]
+    grainflow run CASE.toml [--out DIR] [--restart [BASE]] [--end-time T] [--no-progress] [--smoke N]
     grainflow check CASE.toml
     grainflow report [run|collapse] RUN_DIR
     grainflow validate settling --out DIR --quick [--void-fraction NAME] [--correction]
@@ -21,7 +21,7 @@ import sys
 from pathlib import Path
 
 import grainflow
-from grainflow.case import CaseError, load_case
+from grainflow.case import VOID_FRACTION_MODELS, CaseError, load_case
 
 __all__ = ["main"]
 
@@ -36,8 +36,12 @@ def _rank() -> int:
 
 
 def _cmd_check(args) -> int:
-    case = load_case(args.case)
+    from grainflow import _engine
+
+    case = load_case(args.case)  # also builds the engine's side of the case: what run refuses, check refuses
     print(case.describe())
+    for key, name in _engine.selected_models(case.to_dict()):
+        print(f"Selecting {key}: {name}")
     for w in case.warnings:
         print(f"warning: {w}")
     return 0
@@ -49,7 +53,14 @@ def _cmd_run(args) -> int:
     restart = None
     if args.restart is not None:
         restart = True if args.restart == "latest" else args.restart
-    result = run(args.case, out=args.out, restart=restart, progress=False if args.no_progress else None,
+    case = args.case
+    if args.smoke is not None:
+        from grainflow.prepare import smoke_case
+
+        if args.end_time is not None:
+            raise ValueError("run --smoke N sets the end time (N steps); give --smoke or --end-time, not both")
+        case = smoke_case(load_case(args.case), args.smoke, particles=args.smoke_particles)
+    result = run(case, out=args.out, restart=restart, progress=False if args.no_progress else None,
                  end_time=args.end_time)
     if _rank() == 0:
         print(f"grainflow: run finished at t = {result.time:.6g} s after {result.steps} steps "
@@ -182,6 +193,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="continue from a checkpoint base (default: the newest in OUT/checkpoints)")
     r.add_argument("--end-time", type=float, default=None, help="stop at this simulated time [s]")
     r.add_argument("--no-progress", action="store_true", help="no progress display")
+    r.add_argument("--smoke", type=int, metavar="N", default=None,
+                   help="short form for a quick check: N DEM steps of the run and of every settle step, at most "
+                        "--smoke-particles particles per insert group (grainflow.prepare.smoke_case)")
+    r.add_argument("--smoke-particles", type=int, metavar="P", default=200,
+                   help="with --smoke: particles per random or lattice insert group at most (default 200)")
     r.set_defaults(func=_cmd_run)
 
     c = sub.add_parser("check", help="validate a case and print it resolved, with derived quantities")
@@ -203,7 +219,7 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--gate", action="store_true",
                    help="the gated configuration of issue 6 (diffusion void fraction, correction off/on; 144 runs)")
     v.add_argument("--void-fraction", default="trilinear",
-                   choices=("centre", "divided", "trilinear", "diffusion"),
+                   choices=VOID_FRACTION_MODELS,
                    help="void-fraction model (diffusion: bandwidth 2 d_p)")
     v.add_argument("--correction", action="store_true", help="self-disturbance correction on")
     v.add_argument("--legacy", action="store_true",
