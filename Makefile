@@ -30,7 +30,7 @@ system-packages:
 $(VENV)/.deps-stamp: pyproject.toml
 	@test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q "scikit-build-core>=0.10" "nanobind>=2.0" numpy rich matplotlib pytest meshio vtk
+	$(PY) -m pip install -q "scikit-build-core>=0.10" "nanobind>=2.0" numpy rich matplotlib pytest meshio vtk hypothesis
 	@touch $@
 
 venv: $(VENV)/.deps-stamp

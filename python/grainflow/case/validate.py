@@ -77,6 +77,9 @@ def _simulation(ctx: _Ctx) -> None:
         sim["name"] = stem
 
 
+#: Most grid cells a case may ask for: the engine's cell index is a 32-bit integer.
+_MAX_CELLS = 2**31 - 1
+
 # --- [domain] ----------------------------------------------------------------------------------
 
 def _domain(ctx: _Ctx) -> None:
@@ -121,6 +124,14 @@ def _domain(ctx: _Ctx) -> None:
         dom.pop("cell_size", None)
 
     cells = dom.get("cells")
+    if cells is not None and math.prod(cells) > _MAX_CELLS:
+        # Refused here, before the engine tries to allocate the grid (10^11 cells: std::bad_alloc, or the
+        # machine's memory exhausted first) or to convert a number beyond 64 bits.
+        given = "domain.cells" if "cells" in raw else "domain.cell_size"
+        col.add(given, f"= {format_value(raw.get('cells', raw.get('cell_size')))}: {math.prod(cells):.3g} cells in "
+                       f"all; allowed: at most {_MAX_CELLS} (the engine indexes cells with 32-bit integers)")
+        dom.pop("cells")
+        cells = None
     if cells is not None and "blocks" in dom:
         for k in range(3):
             if dom["blocks"][k] > cells[k]:
@@ -218,6 +229,22 @@ def _motion(ctx: _Ctx, key: str, m: dict) -> None:
 
 # --- [[insert]] --------------------------------------------------------------------------------
 
+def _fits_domain(ctx, key: str, r: float, spec, what: str = "") -> bool:
+    """A sphere must be smaller than the domain: a larger one has no valid position, and its volume and contact
+    times overflow the derived quantities (a radius of 1e60 m gives r**3 > 1e308)."""
+    dom = ctx.data["domain"]
+    half = 0.5 * min(dom["hi"][k] - dom["lo"][k] for k in range(3))
+    if r <= half:
+        return True
+    if spec is None:
+        ctx.col.add(key, f"{what} {r:g} m, which does not fit into the domain; allowed: <= {half:g} [m] "
+                         "(half the smallest domain extent)")
+    else:
+        ctx.col.bad_value(key, r, spec, "a sphere of this radius does not fit into the domain",
+                          allowed=f"<= {half:g} (half the smallest domain extent)")
+    return False
+
+
 def _inserts(ctx: _Ctx) -> None:
     col, data = ctx.col, ctx.data
     raw_list = ctx.raw.get("insert", [])
@@ -242,6 +269,8 @@ def _inserts(ctx: _Ctx) -> None:
             col.missing(f"{key}.radius", S.INSERT.key("radius"), "(or diameter)")
         ins.pop("diameter", None)
         r = ins.get("radius")
+        if r is not None and box and not _fits_domain(ctx, f"{key}.radius", r, S.INSERT.key("radius")):
+            continue
         if r is not None:
             info["r_min"] = info["r_max"] = r
 
@@ -342,6 +371,9 @@ def _inserts(ctx: _Ctx) -> None:
                 if (radii <= 0).any():
                     j = int((radii <= 0).argmax())
                     col.add(f"{key}.file", f"particle {j} has a non-positive radius {radii[j]:g} m; allowed: > 0 [m]")
+                    continue
+                if box and not _fits_domain(ctx, f"{key}.file", float(radii.max()), None,
+                                            what=f"particle {int(radii.argmax())} has radius"):
                     continue
                 info["r_min"], info["r_max"] = float(radii.min()), float(radii.max())
             info["count"] = n
@@ -549,6 +581,29 @@ def contact_times(data: dict, groups: list[dict]) -> list[dict]:
     return out
 
 
+def _times_overflow(ctx: _Ctx) -> None:
+    """Name the material whose numbers make the Rayleigh or Hertz time overflow (density 1e308 kg/m^3, a
+    modulus of 1e308 Pa, a density of 5e-324 kg/m^3: each is finite and positive, and far outside any solid)."""
+    data = ctx.data
+    for i, m in enumerate(data.get("materials", [])):
+        radii = [g["r_min"] for ins, g in zip(data.get("insert", []), ctx.groups)
+                 if ins.get("material") == m.get("name") and g.get("r_min") is not None] or [1.0]
+        try:
+            for r in radii:
+                mass = m["density"] * sphere_volume(r)
+                rayleigh_time(r, m["density"], m["youngs_modulus"], m["poisson_ratio"])
+                E = effective_modulus(m["youngs_modulus"], m["poisson_ratio"], m["youngs_modulus"],
+                                      m["poisson_ratio"])
+                hertz_time(1.0 / (1.0 / mass + 1.0 / mass), 1.0 / (1.0 / r + 1.0 / r), E,
+                           data["dem"].get("v_impact", 1.0))
+        except (OverflowError, ZeroDivisionError, KeyError):
+            ctx.col.add(f"materials[{i}]", f"material {m.get('name')!r}: density = {m.get('density')!r} kg/m^3 and "
+                                           f"youngs_modulus = {m.get('youngs_modulus')!r} Pa make the contact "
+                                           "times overflow (far outside any solid material)")
+            return
+    ctx.col.add("dem.v_impact", f"= {data['dem'].get('v_impact', 1.0)!r} m/s: the Hertz contact time overflows")
+
+
 def _dem(ctx: _Ctx) -> None:
     col, data = ctx.col, ctx.data
     dem = data["dem"]
@@ -567,7 +622,11 @@ def _dem(ctx: _Ctx) -> None:
         return
     if not ctx.materials_unique:
         return  # which properties a duplicated name means is undefined (reported at materials[].name)
-    times = contact_times(data, ctx.groups)
+    try:
+        times = contact_times(data, ctx.groups)
+    except (OverflowError, ZeroDivisionError):
+        _times_overflow(ctx)
+        return
     if not times:
         return
     worst = min(times, key=lambda t: min(t["rayleigh_time"], t["hertz_time"]))

@@ -202,6 +202,12 @@ def walk_table(col: Collector, table: Table, data: dict, path: str) -> dict:
             col.unknown_key(f"{prefix}{name}", name, names, where)
 
     kind = data.get("kind") if "kind" in names else None
+    if kind is None and "kind" in names and "kind" not in data:
+        # An absent kind with a default is that default: its keys are checked as such, so that `pieces` of a
+        # motion whose kind was left out is refused instead of ignored by the "none" filled in below.
+        d = table.key("kind").default
+        if isinstance(d, str):
+            kind = d
     if kind is not None:
         kind_decl = table.key("kind")
         if not isinstance(kind, str) or (kind_decl.choices is not None and kind not in kind_decl.choices):

@@ -29,6 +29,26 @@ namespace {
   throw core::Error("STL file '" + path + "', " + where + ": " + what);
 }
 
+// A word of the file quoted in a message: a binary or damaged file holds bytes
+// that are not text (the message must stay valid UTF-8 for Python), and may
+// hold one "word" of megabytes; keep printable ASCII, escape the rest as \xNN
+// and cut after 40 characters.
+std::string quoted(const std::string& w) {
+  std::string out;
+  for (std::size_t k = 0; k < w.size() && out.size() < 40; ++k) {
+    const unsigned char c = static_cast<unsigned char>(w[k]);
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\x%02x", c);
+      out += b;
+    }
+  }
+  if (out.size() >= 40) out += "...";
+  return "'" + out + "'";
+}
+
 Triangle place(const Triangle& t, const StlOptions& o) {
   Triangle r;
   for (int k = 0; k < 3; ++k) r.v[k] = t.v[k] * o.scale + o.translate;
@@ -77,12 +97,12 @@ std::vector<Triangle> read_ascii(const std::string& path, const std::string& dat
     std::string rest;
     switch (st) {
       case St::start:
-        if (w != "solid") fail(path, where(), "expected 'solid', found '" + w + "'");
+        if (w != "solid") fail(path, where(), "expected 'solid', found " + quoted(w));
         st = St::solid;
         break;
       case St::solid:
         if (w == "endsolid") { st = St::done; break; }
-        if (w != "facet") fail(path, where(), "expected 'facet' or 'endsolid', found '" + w + "'");
+        if (w != "facet") fail(path, where(), "expected 'facet' or 'endsolid', found " + quoted(w));
         ls >> rest;
         if (rest != "normal") fail(path, where(), "expected 'facet normal nx ny nz'");
         {
@@ -93,22 +113,22 @@ std::vector<Triangle> read_ascii(const std::string& path, const std::string& dat
         break;
       case St::facet:
         ls >> rest;
-        if (w != "outer" || rest != "loop") fail(path, where(), "expected 'outer loop', found '" + w + "'");
+        if (w != "outer" || rest != "loop") fail(path, where(), "expected 'outer loop', found " + quoted(w));
         nv = 0;
         st = St::loop;
         break;
       case St::loop: {
-        if (w != "vertex") fail(path, where(), "expected 'vertex x y z', found '" + w + "'");
+        if (w != "vertex") fail(path, where(), "expected 'vertex x y z', found " + quoted(w));
         double a, b, c;
         if (!(ls >> a >> b >> c)) fail(path, where(), "vertex needs three numbers");
-        if (ls >> rest) fail(path, where(), "unexpected '" + rest + "' after the vertex coordinates");
+        if (ls >> rest) fail(path, where(), "unexpected " + quoted(rest) + " after the vertex coordinates");
         t.v[nv++] = {a, b, c};
         if (nv == 3) st = St::endloop;
         break;
       }
       case St::endloop:
         if (w == "vertex") fail(path, where(), "more than three vertices in a facet");
-        if (w != "endloop") fail(path, where(), "expected 'endloop', found '" + w + "'");
+        if (w != "endloop") fail(path, where(), "expected 'endloop', found " + quoted(w));
         {
           // endfacet on a following non-blank line
           std::string l2, w2;

@@ -1,0 +1,207 @@
+"""Numerical faults injected into a running simulation stop it with a message that says where, and leave the
+last good state on disk.
+
+Faults are put into the engine's own memory through the numpy views of the public API (``sim.particles.v``
+etc.): a NaN or an infinity in a position, velocity or angular velocity, or a blow-up (a velocity of 10⁶ m/s,
+an external force of 10⁹ N). In a coupled run the same faults reach the fluid through the drag: a particle at
+10³ m/s drives the fluid past its Courant limit within one coupling interval.
+
+Each case checks that the run stops (``RuntimeError``, the engine's ``InstabilityError``) instead of
+continuing with NaN, that the message names the particle and the step, and that ``last_good.gfc`` is written
+and reads back. The tests marked ``xfail(strict=True)`` state what the stop does not do yet (see
+docs/reliability.md, "Known gaps"); strict, so that they turn into failures, to be unmarked, once it does.
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import grainflow
+
+from conftest import CASES, mpiexec_cmd
+
+PILE = CASES / "small_pile.toml"
+SETTLING = Path(__file__).resolve().parents[2] / "cases" / "settling_3mm" / "case.toml"
+
+
+def _poisoned(case: Path, out: Path, field: str, value: float, steps: int) -> tuple[grainflow.Simulation, int]:
+    """A simulation advanced by ``steps`` DEM steps, then one value of particle 0 replaced by ``value``."""
+    sim = grainflow.Simulation(case, out=out)
+    sim.engine.setup()
+    sim.advance(steps=steps)
+    pid = int(np.asarray(sim.particles.id)[0])
+    getattr(sim.particles, field)[0, 2] = value
+    return sim, pid
+
+
+def _stop(sim: grainflow.Simulation, steps: int) -> str:
+    with pytest.raises(RuntimeError, match="unstable") as err:
+        sim.advance(steps=steps)
+    return str(err.value)
+
+
+def _last_good(case: Path, out: Path) -> grainflow.Simulation:
+    assert (out / "last_good.gfc").exists() and (out / "last_good.rank00000.gfc").exists()
+    sim = grainflow.Simulation(case, out=out / "reload")
+    sim.read_checkpoint(out / "last_good")
+    return sim
+
+
+DEM_FAULTS = [("v", np.nan), ("x", np.nan), ("omega", -np.inf), ("v", 1e6), ("f_ext", 1e9)]
+
+
+@pytest.mark.parametrize("field,value", DEM_FAULTS, ids=[f"{f}={v:g}" for f, v in DEM_FAULTS])
+def test_dem_fault_stops_naming_particle_and_step(tmp_path, field, value):
+    sim, pid = _poisoned(PILE, tmp_path, field, value, 1000)
+    msg = _stop(sim, 2000)
+    assert f"particle {pid} " in msg, msg
+    m = re.search(r"at step (\d+)", msg)
+    assert m and 1000 < int(m.group(1)) <= 1100, msg  # found within one health-check interval (100 steps)
+    assert "last_good" in msg
+    back = _last_good(PILE, tmp_path)
+    assert back.step == 1000  # the state at the start of the chunk in which the fault showed
+    assert len(back.particles) == 120
+
+
+@pytest.mark.xfail(strict=True, reason="an infinite velocity gives an infinite position at once, which the neighbour "
+                                       "list rebuild meets first (Decomposition::wrap): its message names neither the "
+                                       "particle nor the step")
+def test_dem_infinite_velocity_stop_names_particle_and_step(tmp_path):
+    sim, pid = _poisoned(PILE, tmp_path, "v", np.inf, 1000)
+    msg = _stop(sim, 200)
+    assert "non-finite" in msg and "last_good" in msg  # it does stop, and saves
+    assert f"particle {pid} " in msg, msg
+
+
+@pytest.mark.xfail(strict=True, reason="the health check reports 'position or velocity' for any of x, v, omega")
+@pytest.mark.parametrize("field,word", [("x", "position"), ("v", "velocity"), ("omega", "angular velocity")])
+def test_dem_fault_message_names_the_field(tmp_path, field, word):
+    sim, pid = _poisoned(PILE, tmp_path, field, np.nan, 1000)
+    msg = _stop(sim, 200)
+    others = {"position", "velocity", "angular velocity"} - {word}
+    assert word in msg and not any(re.search(rf"\b{o}\b", msg.replace(word, "")) for o in others), msg
+
+
+@pytest.mark.xfail(strict=True, reason="a state damaged between two advance() calls is saved as the last good one: "
+                                       "the snapshot is taken before the health check")
+def test_last_good_state_is_finite_after_injected_nan(tmp_path):
+    sim, _ = _poisoned(PILE, tmp_path, "v", np.nan, 1000)
+    _stop(sim, 200)
+    back = _last_good(PILE, tmp_path)
+    assert np.all(np.isfinite(np.asarray(back.particles.v)))
+
+
+def test_physical_blow_up_saves_a_finite_last_good_state(tmp_path):
+    """An instability that grows inside the engine (time step 11x the Rayleigh bound, fast impacts) is caught at
+    the next health check; the saved state is the one before the chunk in which it grew, finite everywhere."""
+    case = grainflow.load_case(PILE).to_dict()
+    case["dem"]["dt"] = 2.0e-5
+    case["dem"]["allow_large_dt"] = True
+    case["insert"][0]["velocity"] = [0.0, 0.0, -3.0]
+    c = grainflow.check_case(case, source=str(PILE))
+    sim = grainflow.Simulation(c, out=tmp_path)
+    sim.engine.setup()
+    with pytest.raises(RuntimeError, match=r"unstable between step \d+ and \d+") as err:
+        sim.advance(until=0.03)
+    assert "overlap" in str(err.value) or "particle" in str(err.value)
+    back = grainflow.Simulation(c, out=tmp_path / "reload")
+    back.read_checkpoint(tmp_path / "last_good")
+    for f in ("x", "v", "omega"):
+        assert np.all(np.isfinite(np.asarray(getattr(back.particles, f)))), f
+    assert back.step < sim.step
+
+
+# --- coupled -----------------------------------------------------------------------------------------
+
+def test_coupled_nan_particle_stops_and_saves(tmp_path):
+    sim, pid = _poisoned(SETTLING, tmp_path, "v", np.nan, 100)
+    msg = _stop(sim, 500)
+    assert re.search(r"between step 100 and 1[05]0", msg), msg  # within the next coupling interval
+    assert "non-finite" in msg and "last_good" in msg
+    back = _last_good(SETTLING, tmp_path)
+    assert back.step == 100
+
+
+@pytest.mark.xfail(strict=True, reason="in a coupled run the NaN is met first by the coupler's Decomposition::wrap, "
+                                       "whose message names neither the particle nor the step")
+def test_coupled_nan_particle_message_names_the_particle(tmp_path):
+    sim, pid = _poisoned(SETTLING, tmp_path, "v", np.nan, 100)
+    msg = _stop(sim, 500)
+    assert f"particle {pid} " in msg and re.search(r"step \d+", msg.split(";")[0].split(":", 1)[1]), msg
+
+
+def test_coupled_fluid_blow_up_stops_on_the_courant_limit(tmp_path):
+    """A particle at 10³ m/s drags the fluid past cfd.cfl_stop within one coupling interval: the fluid step is
+    refused (its state kept), the run stops and saves the state before the interval."""
+    sim, _ = _poisoned(SETTLING, tmp_path, "v", 1e3, 100)
+    msg = _stop(sim, 500)
+    assert "Courant number" in msg and "exceeds cfd.cfl_stop" in msg, msg
+    back = _last_good(SETTLING, tmp_path)
+    assert back.step == 100
+    assert np.all(np.isfinite(np.asarray(back.particles.x)))
+
+
+@pytest.mark.xfail(strict=True, reason="the fluid's stop messages (non-finite velocity, Courant number) give the "
+                                       "time but not the cell")
+def test_coupled_fluid_blow_up_message_names_the_cell(tmp_path):
+    sim, _ = _poisoned(SETTLING, tmp_path, "v", 1e3, 100)
+    msg = _stop(sim, 500)
+    assert re.search(r"cell \(?\d+, \d+, \d+\)?", msg), msg
+
+
+# --- several ranks --------------------------------------------------------------------------------
+
+_TWO_RANK_SCRIPT = """
+import sys
+import numpy as np
+import grainflow
+sim = grainflow.Simulation(sys.argv[1], out=sys.argv[2])
+sim.engine.setup()
+sim.advance(steps=500)
+if sim.rank == 1 and len(sim.particles):
+    print("poisoned", int(np.asarray(sim.particles.id)[0]), flush=True)
+    sim.particles.v[0, 2] = np.nan
+try:
+    sim.advance(steps=500)
+except RuntimeError as e:
+    print(f"rank {sim.rank}: {e}", flush=True)
+"""
+
+
+def _two_rank_fault(tmp_path) -> tuple[int, dict[int, str]]:
+    import os
+    import subprocess
+
+    script = tmp_path / "poison.py"
+    script.write_text(_TWO_RANK_SCRIPT)
+    pre = mpiexec_cmd(2)
+    if pre is None:
+        pytest.fail("mpiexec not found: install openmpi-bin (make setup does)")
+    # env from os.environ, not inherited: the engine's MPI, started in this process, has put variables into the
+    # C environment that would make mpiexec's children join this process's singleton job.
+    r = subprocess.run(pre + [sys.executable, str(script), str(PILE), str(tmp_path / "out")], capture_output=True,
+                       text=True, timeout=300, env=dict(os.environ))
+    assert r.returncode == 0, r.stderr
+    pid = int(re.search(r"poisoned (\d+)", r.stdout).group(1))
+    msgs = {int(m.group(1)): m.group(2) for m in re.finditer(r"rank (\d): (.*)", r.stdout)}
+    return pid, msgs
+
+
+def test_two_ranks_fault_on_one_rank_stops_both(tmp_path):
+    pid, msgs = _two_rank_fault(tmp_path)
+    assert set(msgs) == {0, 1}, msgs
+    assert f"particle {pid} " in msgs[1]
+    for r in (0, 1):
+        assert (tmp_path / "out" / f"last_good.rank0000{r}.gfc").exists()
+
+
+@pytest.mark.xfail(strict=True, reason="rank 0, which prints the error, says 'detected on another rank' without "
+                                       "the particle and step that the other rank found")
+def test_two_ranks_fault_message_on_rank_0_names_the_particle(tmp_path):
+    pid, msgs = _two_rank_fault(tmp_path)
+    assert f"particle {pid} " in msgs[0], msgs
