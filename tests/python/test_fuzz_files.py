@@ -110,13 +110,15 @@ def _check_particle_result(path: Path, fmt: str) -> str:
 
 
 def _check_case_with_file(path: Path, fmt: str) -> str:
-    """The same file through the case loader: a case, or a CaseError naming insert[0].file / .radius."""
+    """The same file through the case loader: a case, or a CaseError whose problems each name their key (the
+    file's own problems insert[0].file; what follows from its radii, e.g. dem.dt above the Rayleigh bound of a
+    tiny sphere, the key concerned)."""
     c = dem_case()
     c["insert"] = [{"kind": "file", "material": "glass", "file": path.name, "format": fmt}]
     try:
         case = check_case(c, base_dir=path.parent)
     except CaseError as e:
-        assert any(p.key.startswith("insert[0]") for p in e.problems), e
+        assert e.problems and all(p.message.startswith(p.key) for p in e.problems), e
         return "error"
     assert case.derived["groups"][0]["count"] > 0
     return "ok"
@@ -131,7 +133,7 @@ def _particle_property(fmt: str, strategy, n: int):
             path.write_bytes(data)
             a = _check_particle_result(path, fmt)
             b = _check_case_with_file(path, fmt)
-            assert not (a == "error" and b == "ok")
+            assert not (a == "error" and b == "ok")  # what the reader refuses, the case refuses
             event(f"reader {a}, case {b}")
 
     return prop
@@ -152,7 +154,7 @@ def test_particle_file_errors_name_the_line(tmp_path):
     with pytest.raises(ParticleFileError, match=r"line 2, column vy"):
         read_particle_file(p, "csv")
     p.write_bytes(b"x,y,z\n0.01,0.01,\xff0.01\n")
-    with pytest.raises(ParticleFileError, match=r"line 2 \(byte 16\): not UTF-8"):
+    with pytest.raises(ParticleFileError, match=r"line 2 \(byte offset 16\): not UTF-8"):
         read_particle_file(p, "csv")
     p.write_text("x,y,z,x\n1,2,3,4\n")
     with pytest.raises(ParticleFileError, match=r"line 1: column x named more than once"):

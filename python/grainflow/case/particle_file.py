@@ -32,7 +32,7 @@ def _lines(path: Path) -> list[tuple[int, str]]:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
         line = raw.count(b"\n", 0, exc.start) + 1
-        raise ParticleFileError(f"{path}: line {line} (byte {exc.start}): not UTF-8 text") from None
+        raise ParticleFileError(f"{path}: line {line} (byte offset {exc.start}): not UTF-8 text") from None
     out = []
     for lineno, ln in enumerate(text.splitlines(), start=1):
         ln = ln.split("#", 1)[0].strip()
