@@ -239,6 +239,10 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, FileNotFoundError) as e:
         print(f"grainflow: error: {e}", file=sys.stderr)
         return 2
+    except OSError as e:  # a read-only or full output folder, met by a write from Python (the engine's say so)
+        where = f" '{e.filename}'" if e.filename else ""
+        print(f"grainflow: run stopped: cannot write{where}: {e.strerror or e}", file=sys.stderr)
+        return 3
     except RuntimeError as e:
         print(f"grainflow: run stopped: {e}", file=sys.stderr)
         return 3

@@ -1,0 +1,179 @@
+"""Output to a full or read-only filesystem: a clear stop, the previous checkpoint intact, and a restart on a
+good disk that continues to the same result as a run that never met the fault.
+
+The full disk is a 1 MiB tmpfs, the read-only folder a tmpfs mounted (or remounted) read-only: both need root
+(``mount -t tmpfs``) and are skipped, with the reason, where mounting is not permitted. Without root a
+read-only folder is made with chmod instead.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import grainflow
+from grainflow.simulation import latest_checkpoint
+
+from conftest import CASES, mpiexec_cmd, run_cli
+
+PILE = CASES / "small_pile.toml"
+
+
+def _case(tmp_path: Path) -> Path:
+    """The pile with output every 0.5 ms and a checkpoint every 2 ms: about 55 kB per checkpoint and 15 kB
+    per particle output, so 1 MiB fills a third of the way through the run."""
+    data = tomllib.loads(PILE.read_text())
+    data["output"].update({"every": 0.0005, "checkpoint_every": 0.002, "csv_every": 0.0005})
+    path = tmp_path / "pile.toml"
+    path.write_text(grainflow.check_case(data, source=str(PILE)).to_toml())
+    return path
+
+
+def _mount(where: Path, options: str) -> None:
+    if os.geteuid() != 0 or shutil.which("mount") is None:
+        pytest.skip("mounting a tmpfs needs root")
+    where.mkdir(parents=True, exist_ok=True)
+    r = subprocess.run(["mount", "-t", "tmpfs", "-o", options, "tmpfs", str(where)], capture_output=True, text=True)
+    if r.returncode != 0:
+        pytest.skip(f"mount -t tmpfs is not permitted here: {r.stderr.strip()}")
+
+
+def _remount(where: Path, mode: str) -> None:
+    subprocess.run(["mount", "-o", f"remount,{mode}", str(where)], check=True)
+
+
+@pytest.fixture
+def mounts():
+    done: list[Path] = []
+    yield done
+    for m in done:
+        subprocess.run(["umount", "-l", str(m)], capture_output=True)
+
+
+def _state(case: Path, base: Path, tmp: Path) -> dict[str, np.ndarray]:
+    sim = grainflow.Simulation(case, out=tmp)
+    sim.read_checkpoint(base)
+    return sim.particles.sorted_by_id()
+
+
+def _digest(folder: Path) -> dict[str, str]:
+    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(folder.glob("*.gfc"))}
+
+
+def _assert_clear_stop(r, *words: str) -> None:
+    assert r.returncode == 3, (r.returncode, r.stderr)
+    assert "Traceback" not in r.stderr, r.stderr
+    assert "grainflow: run stopped:" in r.stderr
+    for w in words:
+        assert w in r.stderr, r.stderr
+
+
+def _assert_same_end(case: Path, restarted: Path, straight: Path, tmp: Path) -> None:
+    a = _state(case, latest_checkpoint(restarted), tmp / "cmp_a")
+    b = _state(case, latest_checkpoint(straight), tmp / "cmp_b")
+    assert latest_checkpoint(restarted).name == latest_checkpoint(straight).name
+    for k in ("id", "x", "v", "omega"):
+        assert np.array_equal(a[k], b[k]), k
+    assert (restarted / "timeseries.csv").read_bytes() == (straight / "timeseries.csv").read_bytes()
+
+
+@pytest.fixture(scope="module")
+def straight(tmp_path_factory) -> tuple[Path, Path]:
+    tmp = tmp_path_factory.mktemp("straight")
+    case = _case(tmp)
+    r = run_cli(["run", str(case), "--out", str(tmp / "out"), "--no-progress"])
+    assert r.returncode == 0, r.stderr
+    return case, tmp / "out"
+
+
+def test_full_disk_stops_clearly_and_a_restart_elsewhere_continues(tmp_path, mounts, straight):
+    case, ref = straight
+    mnt = tmp_path / "full"
+    _mount(mnt, "size=1M")
+    mounts.append(mnt)
+    r = run_cli(["run", str(case), "--out", str(mnt / "out"), "--no-progress"])
+    _assert_clear_stop(r, "No space left on device", str(mnt / "out"))
+    assert not list((mnt / "out").rglob("*.tmp")), "a failed write left its temporary file"
+    base = latest_checkpoint(mnt / "out")
+    assert base is not None and 0 < int(base.name.split("_")[1]) < 30000
+    _state(case, base, tmp_path / "check")  # the newest checkpoint on the full disk reads back
+    good = tmp_path / "good"
+    shutil.copytree(mnt / "out", good)
+    r = run_cli(["run", str(case), "--out", str(good), "--restart", "--no-progress"])
+    assert r.returncode == 0, r.stderr
+    _assert_same_end(case, good, ref, tmp_path)
+
+
+def test_read_only_folder_stops_clearly(tmp_path, mounts):
+    case = _case(tmp_path)
+    if os.geteuid() == 0:
+        mnt = tmp_path / "ro"
+        _mount(mnt, "size=1M,ro")
+        mounts.append(mnt)
+    else:
+        mnt = tmp_path / "ro"
+        mnt.mkdir()
+        mnt.chmod(0o555)
+    r = run_cli(["run", str(case), "--out", str(mnt / "out"), "--no-progress"])
+    _assert_clear_stop(r, str(mnt / "out"))
+    assert "Read-only file system" in r.stderr or "Permission denied" in r.stderr
+
+
+def test_folder_turned_read_only_keeps_its_checkpoints_and_restarts(tmp_path, mounts, straight):
+    case, ref = straight
+    mnt = tmp_path / "disk"
+    _mount(mnt, "size=8M")
+    mounts.append(mnt)
+    r = run_cli(["run", str(case), "--out", str(mnt / "out"), "--end-time", "0.015", "--no-progress"])
+    assert r.returncode == 0, r.stderr
+    before = _digest(mnt / "out" / "checkpoints")
+    _remount(mnt, "ro")
+    r = run_cli(["run", str(case), "--out", str(mnt / "out"), "--restart", "--no-progress"])
+    _assert_clear_stop(r, "Read-only file system", str(mnt / "out"))
+    assert _digest(mnt / "out" / "checkpoints") == before
+    _remount(mnt, "rw")
+    r = run_cli(["run", str(case), "--out", str(mnt / "out"), "--restart", "--no-progress"])
+    assert r.returncode == 0, r.stderr
+    _assert_same_end(case, mnt / "out", ref, tmp_path)
+
+
+@pytest.mark.xfail(strict=True, reason="on 2 ranks a read-only output folder stops rank 0 (it alone writes the "
+                                       "shared files) while rank 1 waits in the next collective call: a hang")
+def test_read_only_folder_on_two_ranks_stops_every_rank(tmp_path, mounts):
+    case = _case(tmp_path)
+    mnt = tmp_path / "ro"
+    _mount(mnt, "size=1M,ro")
+    mounts.append(mnt)
+    pre = mpiexec_cmd(2)
+    if pre is None:
+        pytest.fail("mpiexec not found: install openmpi-bin (make setup does)")
+    cmd = pre + [sys.executable, "-m", "grainflow", "run", str(case), "--out", str(mnt / "out"), "--no-progress"]
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=dict(os.environ))
+    try:
+        _, err = p.communicate(timeout=20)
+    except subprocess.TimeoutExpired:
+        p.send_signal(signal.SIGTERM)  # mpiexec passes it on to the ranks and ends them
+        p.communicate(timeout=30)
+        pytest.fail("the 2-rank run did not stop within 20 s")
+    assert p.returncode == 3 and "Read-only file system" in err, err
+
+
+@pytest.mark.xfail(strict=True, reason="after --restart the first particle output takes the index of the output "
+                                       "written at the checkpoint's step: that file is overwritten and every later "
+                                       "index is one lower than in a straight run")
+def test_restart_continues_the_output_series(tmp_path, straight):
+    case, ref = straight
+    r = run_cli(["run", str(case), "--out", str(tmp_path / "out"), "--end-time", "0.015", "--no-progress"])
+    assert r.returncode == 0, r.stderr
+    r = run_cli(["run", str(case), "--out", str(tmp_path / "out"), "--restart", "--no-progress"])
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "out" / "particles.pvd").read_text() == (ref / "particles.pvd").read_text()
