@@ -349,3 +349,36 @@ def test_checkpoint_wrong_version_and_other_case(checkpoint_bytes, tmp_path):
     (tmp_path / "c.gfc").write_bytes(b"solid x\nendsolid x\n")
     with pytest.raises(grainflow._engine.EngineError, match="wrong magic bytes"):
         _small_sim(tmp_path / "o").read_checkpoint(tmp_path / "c")
+
+
+def _other(kind: str):
+    def change(d):
+        if kind == "domain":
+            d["domain"]["hi"] = [0.072, 0.012, 0.06]
+        elif kind == "periodic":
+            d["domain"]["periodic"] = [False, False, False]
+        elif kind == "materials":
+            d["materials"].append(dict(d["materials"][0], name="steel", density=7800.0))
+            d["material_pairs"] += [dict(d["material_pairs"][0], a="steel", b="steel"),
+                                    dict(d["material_pairs"][0], a="glass", b="steel")]
+            d["insert"][0]["material"] = "steel"
+        elif kind == "cells":
+            d["domain"]["cells"] = [12, 4, 20]
+    return change
+
+
+@pytest.mark.xfail(strict=True, reason="a checkpoint carries no record of the case it belongs to: one of another "
+                                       "domain, periodicity or material table is read without complaint "
+                                       "(another cell count is refused, naming parallel.cuts)")
+@pytest.mark.parametrize("kind", ["domain", "periodic", "materials", "cells"])
+def test_checkpoint_of_another_case_is_refused_naming_it(tmp_path, kind):
+    data = grainflow.load_case(PILE).to_dict()
+    data["insert"][0]["count"] = 20
+    _other(kind)(data)
+    w = grainflow.Simulation(grainflow.check_case(data, source=str(PILE)), out=tmp_path / "w")
+    w.engine.setup()
+    w.advance(steps=100)
+    w.write_checkpoint(tmp_path / "c")
+    with pytest.raises(grainflow._engine.EngineError, match=r"checkpoint .*(case|domain|material)") as e:
+        _small_sim(tmp_path / "r").read_checkpoint(tmp_path / "c")
+    assert str(tmp_path / "c") in str(e.value)
