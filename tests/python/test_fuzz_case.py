@@ -14,6 +14,7 @@ import datetime as dt
 import math
 import sys
 import tomllib
+import warnings
 from pathlib import Path
 
 import pytest
@@ -122,7 +123,11 @@ def _case_property(n: int):
     @given(c=mangled_case())
     def prop(c):
         try:
-            case = check_case(c)
+            with warnings.catch_warnings():
+                # An overflow is a number that no longer means what the user wrote (a direction of 1e300 whose
+                # norm overflows normalises to zero): a RuntimeWarning fails the property like an exception.
+                warnings.simplefilter("error", RuntimeWarning)
+                case = check_case(c)
         except CaseError as err:
             assert err.problems
             for p in err.problems:

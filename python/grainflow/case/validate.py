@@ -203,6 +203,10 @@ def _motion(ctx: _Ctx, key: str, m: dict) -> None:
         if d is not None and _norm(d) == 0.0:
             col.bad_value(f"{key}.direction", d, S.MOTION.key("direction"), "zero direction vector",
                           allowed="a non-zero vector")
+        elif d is not None and not math.isfinite(_norm(d)):
+            # |d|² overflows: normalised, the direction would become (0, 0, 0) and the wall would not move.
+            col.bad_value(f"{key}.direction", d, S.MOTION.key("direction"), "the vector is too long to normalise",
+                          allowed="components below 1e150 (a unit vector is enough)")
         pieces = m.get("pieces")
         if pieces is None:
             return
