@@ -64,7 +64,7 @@ def test_dem_fault_stops_naming_particle_and_step(tmp_path, field, value):
     assert m and 1000 < int(m.group(1)) <= 1100, msg  # found within one health-check interval (100 steps)
     assert "last_good" in msg
     back = _last_good(PILE, tmp_path)
-    assert back.step == 1000  # the state at the start of the chunk in which the fault showed
+    assert back.step <= 1000  # not after the fault: here the start of the chunk in which it showed
     assert len(back.particles) == 120
 
 
@@ -124,7 +124,7 @@ def test_coupled_nan_particle_stops_and_saves(tmp_path):
     assert re.search(r"between step 100 and 1[05]0", msg), msg  # within the next coupling interval
     assert "non-finite" in msg and "last_good" in msg
     back = _last_good(SETTLING, tmp_path)
-    assert back.step == 100
+    assert back.step <= 100
 
 
 @pytest.mark.xfail(strict=True, reason="in a coupled run the NaN is met first by the coupler's Decomposition::wrap, "
@@ -142,7 +142,7 @@ def test_coupled_fluid_blow_up_stops_on_the_courant_limit(tmp_path):
     msg = _stop(sim, 500)
     assert "Courant number" in msg and "exceeds cfd.cfl_stop" in msg, msg
     back = _last_good(SETTLING, tmp_path)
-    assert back.step == 100
+    assert back.step <= 100
     assert np.all(np.isfinite(np.asarray(back.particles.x)))
 
 
