@@ -169,7 +169,8 @@ if sim.rank == 1 and len(sim.particles):
 try:
     sim.advance(steps=500)
 except RuntimeError as e:
-    print(f"rank {sim.rank}: {e}", flush=True)
+    # one file per rank: the ranks' lines on the shared stdout may interleave
+    open(f"{sys.argv[2]}/message.rank{sim.rank}.txt", "w").write(str(e))
 """
 
 
@@ -188,7 +189,8 @@ def _two_rank_fault(tmp_path) -> tuple[int, dict[int, str]]:
                        text=True, timeout=300, env=dict(os.environ))
     assert r.returncode == 0, r.stderr
     pid = int(re.search(r"poisoned (\d+)", r.stdout).group(1))
-    msgs = {int(m.group(1)): m.group(2) for m in re.finditer(r"rank (\d): (.*)", r.stdout)}
+    msgs = {k: (tmp_path / "out" / f"message.rank{k}.txt").read_text()
+            for k in (0, 1) if (tmp_path / "out" / f"message.rank{k}.txt").exists()}
     return pid, msgs
 
 
