@@ -41,10 +41,10 @@ bench-deps:
 	    --no-install-recommends $$missing; \
 	fi
 
-$(VENV)/.deps-stamp: pyproject.toml
+$(VENV)/.deps-stamp: pyproject.toml Makefile
 	@test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q "scikit-build-core>=0.10" "nanobind>=2.0" numpy rich matplotlib pytest meshio vtk
+	$(PY) -m pip install -q "scikit-build-core>=0.10" "nanobind>=2.0" numpy rich matplotlib pytest meshio vtk hypothesis
 	@touch $@
 
 venv: $(VENV)/.deps-stamp
