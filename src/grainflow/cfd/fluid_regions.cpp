@@ -1,5 +1,7 @@
 #include "grainflow/cfd/fluid_regions.hpp"
 
+#include "grainflow/grid/for_each_cell.hpp"
+
 namespace gf::cfd {
 
 FluidRegions label_fluid_regions(std::array<int, 3> shape, std::array<bool, 3> periodic,
@@ -13,9 +15,7 @@ FluidRegions label_fluid_regions(std::array<int, 3> shape, std::array<bool, 3> p
   for (const auto& b0 : solid) {
     const auto b = b0.intersect(all);
     if (b.empty()) continue;
-    for (int k = b.lo[2]; k < b.hi[2]; ++k)
-      for (int j = b.lo[1]; j < b.hi[1]; ++j)
-        for (int i = b.lo[0]; i < b.hi[0]; ++i) r.label[(k * ny + j) * nx + i] = -1;
+    grid::for_each_cell(b, [&](int i, int j, int k) { r.label[(k * ny + j) * nx + i] = -1; });
   }
   std::vector<std::size_t> stack;
   int next = 0;

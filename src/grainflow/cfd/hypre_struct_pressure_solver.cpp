@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "grainflow/core/error.hpp"
+#include "grainflow/grid/for_each_cell.hpp"
 
 namespace gf::cfd {
 
@@ -122,19 +123,18 @@ void HypreStructPressureSolver::set_operator(const SevenPointOperator& op, bool 
     const auto of = op.off.view(bi);
     buf_.resize(static_cast<std::size_t>(box.volume()) * nent);
     std::size_t n = 0;
-    for (int k = box.lo[2]; k < box.hi[2]; ++k)
-      for (int j = box.lo[1]; j < box.hi[1]; ++j)
-        for (int i = box.lo[0]; i < box.hi[0]; ++i) {
-          buf_[n++] = dg(i, j, k);
-          buf_[n++] = -of(i, j, k, 0);
-          buf_[n++] = -of(i + 1, j, k, 0);
-          buf_[n++] = -of(i, j, k, 1);
-          buf_[n++] = -of(i, j + 1, k, 1);
-          if (ndim_ == 3) {
-            buf_[n++] = -of(i, j, k, 2);
-            buf_[n++] = -of(i, j, k + 1, 2);
-          }
-        }
+    // A running index into hypre's x-fastest box buffer: visited in order.
+    grid::for_each_cell_in_order(box, [&](int i, int j, int k) {
+      buf_[n++] = dg(i, j, k);
+      buf_[n++] = -of(i, j, k, 0);
+      buf_[n++] = -of(i + 1, j, k, 0);
+      buf_[n++] = -of(i, j, k, 1);
+      buf_[n++] = -of(i, j + 1, k, 1);
+      if (ndim_ == 3) {
+        buf_[n++] = -of(i, j, k, 2);
+        buf_[n++] = -of(i, j, k + 1, 2);
+      }
+    });
     HYPRE_Int lo[3] = {box.lo[0], box.lo[1], box.lo[2]};
     HYPRE_Int hi[3] = {box.hi[0] - 1, box.hi[1] - 1, box.hi[2] - 1};
     HYPRE_StructMatrixSetBoxValues(A_, lo, hi, nent, entries, buf_.data());
@@ -152,9 +152,7 @@ void HypreStructPressureSolver::copy_in(const grid::BlockField<double>& f, HYPRE
     const auto fv = f.view(bi);
     buf_.resize(static_cast<std::size_t>(box.volume()));
     std::size_t n = 0;
-    for (int k = box.lo[2]; k < box.hi[2]; ++k)
-      for (int j = box.lo[1]; j < box.hi[1]; ++j)
-        for (int i = box.lo[0]; i < box.hi[0]; ++i) buf_[n++] = fv(i, j, k);
+    grid::for_each_cell_in_order(box, [&](int i, int j, int k) { buf_[n++] = fv(i, j, k); });
     HYPRE_Int lo[3] = {box.lo[0], box.lo[1], box.lo[2]};
     HYPRE_Int hi[3] = {box.hi[0] - 1, box.hi[1] - 1, box.hi[2] - 1};
     HYPRE_StructVectorSetBoxValues(v, lo, hi, buf_.data());
@@ -171,9 +169,7 @@ void HypreStructPressureSolver::copy_out(HYPRE_StructVector v, grid::BlockField<
     HYPRE_Int hi[3] = {box.hi[0] - 1, box.hi[1] - 1, box.hi[2] - 1};
     HYPRE_StructVectorGetBoxValues(v, lo, hi, buf_.data());
     std::size_t n = 0;
-    for (int k = box.lo[2]; k < box.hi[2]; ++k)
-      for (int j = box.lo[1]; j < box.hi[1]; ++j)
-        for (int i = box.lo[0]; i < box.hi[0]; ++i) fv(i, j, k) = buf_[n++];
+    grid::for_each_cell_in_order(box, [&](int i, int j, int k) { fv(i, j, k) = buf_[n++]; });
   }
 }
 

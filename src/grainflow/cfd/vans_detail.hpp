@@ -1,11 +1,13 @@
 // Internal helpers shared by the VansSolver translation units (vans_solver.cpp,
-// vans_step.cpp, vans_fields.cpp): index arithmetic on cell triples, a box
-// visitor and the face-kind codes of the static face tables. Not a public API.
+// vans_step.cpp, vans_fields.cpp): index arithmetic on cell triples and the
+// face-kind codes of the static face tables; cell loops go through
+// grid::for_each_cell. Not a public API.
 #pragma once
 
 #include <array>
 
 #include "grainflow/grid/block_field.hpp"
+#include "grainflow/grid/for_each_cell.hpp"
 
 namespace gf::cfd::detail {
 
@@ -26,13 +28,6 @@ inline Idx sh(Idx q, int d, int s) {
 template <class V>
 inline auto& at(const V& v, const Idx& q, int c = 0) {
   return v(q[0], q[1], q[2], c);
-}
-// Visit the cells of a box, x fastest.
-template <class Fn>
-inline void for_box(const grid::IndexBox& b, Fn&& fn) {
-  for (int k = b.lo[2]; k < b.hi[2]; ++k)
-    for (int j = b.lo[1]; j < b.hi[1]; ++j)
-      for (int i = b.lo[0]; i < b.hi[0]; ++i) fn(Idx{i, j, k});
 }
 inline CView cv(const grid::BlockField<double>& f, int b) { return f.view(b); }
 

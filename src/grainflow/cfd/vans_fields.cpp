@@ -20,7 +20,8 @@ void VansSolver::cell_velocity(grid::BlockField<double>& out) const {
   for (int b = 0; b < num_blocks(); ++b) {
     auto o = out.view(b);
     std::array<CView, 3> u{cv(u_[0], b), cv(u_[1], b), cv(u_[2], b)};
-    for_box(boxes_[b], [&](const Idx& P) {
+    grid::for_each_cell(boxes_[b], [&](int i, int j, int k) {
+      const Idx P{i, j, k};
       for (int d = 0; d < 3; ++d) at(o, P, d) = 0.5 * (at(u[d], P) + at(u[d], sh(P, d, 1)));
     });
   }
@@ -30,7 +31,8 @@ void VansSolver::pressure(grid::BlockField<double>& out) const {
   for (int b = 0; b < num_blocks(); ++b) {
     auto o = out.view(b);
     const CView p = cv(p_, b);
-    for_box(boxes_[b], [&](const Idx& P) {
+    grid::for_each_cell(boxes_[b], [&](int i, int j, int k) {
+      const Idx P{i, j, k};
       double v = at(p, P);
       if (cfg_.pressure == PressureForm::total) {
         double gx = 0.0;
@@ -47,7 +49,8 @@ void VansSolver::pressure_gradient(grid::BlockField<double>& out) const {
   for (int b = 0; b < num_blocks(); ++b) {
     auto o = out.view(b);
     const CView p = cv(p_, b);
-    for_box(boxes_[b], [&](const Idx& P) {
+    grid::for_each_cell(boxes_[b], [&](int i, int j, int k) {
+      const Idx P{i, j, k};
       for (int d = 0; d < 3; ++d) {
         double g = 0.0;
         if (d < ndim) {
@@ -68,7 +71,8 @@ void VansSolver::continuity_residual(grid::BlockField<double>& out) const {
     auto o = out.view(b);
     const CView al = cv(alpha_, b), da = cv(dalpha_dt_, b), m = cv(mask_, b);
     std::array<CView, 3> u{cv(u_[0], b), cv(u_[1], b), cv(u_[2], b)};
-    for_box(boxes_[b], [&](const Idx& P) {
+    grid::for_each_cell(boxes_[b], [&](int i, int j, int k) {
+      const Idx P{i, j, k};
       double r = at(da, P);
       for (int d = 0; d < ndim; ++d) {
         const Idx E = sh(P, d, 1);
@@ -86,7 +90,10 @@ double VansSolver::max_continuity_error() const {
   double mx = 0.0;
   for (int b = 0; b < num_blocks(); ++b) {
     const CView v = cv(r, b);
-    for_box(boxes_[b], [&](const Idx& P) { mx = std::max(mx, std::abs(at(v, P))); });
+    grid::for_each_cell_in_order(boxes_[b], [&](int i, int j, int k) {
+      const Idx P{i, j, k};
+      mx = std::max(mx, std::abs(at(v, P)));
+    });
   }
   return comm_.max(mx);
 }
@@ -95,7 +102,8 @@ double VansSolver::mean_superficial_velocity(int d) const {
   double s = 0.0, vol = 0.0;
   for (int b = 0; b < num_blocks(); ++b) {
     const CView al = cv(alpha_, b), u = cv(u_[d], b);
-    for_box(boxes_[b], [&](const Idx& P) {
+    grid::for_each_cell_in_order(boxes_[b], [&](int i, int j, int k) {
+      const Idx P{i, j, k};
       double V = 1.0;
       for (int t = 0; t < 3; ++t) V *= wid(t, P[t]);
       // Face-based α u at the cell's low face, weighted by the cell volume.
@@ -111,7 +119,8 @@ double VansSolver::kinetic_energy() const {
   for (int b = 0; b < num_blocks(); ++b) {
     const CView al = cv(alpha_, b);
     std::array<CView, 3> u{cv(u_[0], b), cv(u_[1], b), cv(u_[2], b)};
-    for_box(boxes_[b], [&](const Idx& P) {
+    grid::for_each_cell_in_order(boxes_[b], [&](int i, int j, int k) {
+      const Idx P{i, j, k};
       double V = 1.0;
       for (int t = 0; t < 3; ++t) V *= wid(t, P[t]);
       double q = 0.0;

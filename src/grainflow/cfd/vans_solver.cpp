@@ -83,7 +83,10 @@ VansSolver::VansSolver(const parallel::Decomposition& decomp, const parallel::Co
   pop_.off = make(3, 0.0);
   for (int b = 0; b < num_blocks(); ++b) {
     auto m = mask_.view(b);
-    for_box(boxes_[b], [&](const std::array<int, 3>& q) { at(m, q) = regions_.at(q[0], q[1], q[2]) >= 0 ? 1.0 : 0.0; });
+    grid::for_each_cell(boxes_[b], [&](int i, int j, int k) {
+      const std::array<int, 3> q{i, j, k};
+      at(m, q) = regions_.at(q[0], q[1], q[2]) >= 0 ? 1.0 : 0.0;
+    });
   }
   fill_cell_ghosts(mask_);
   for (int d = 0; d < 3; ++d) {
@@ -99,7 +102,8 @@ VansSolver::VansSolver(const parallel::Decomposition& decomp, const parallel::Co
     };
     for (int b = 0; b < num_blocks(); ++b) {
       auto kv = kind_[d].view(b);
-      for_box(boxes_[b].grown(1), [&](const std::array<int, 3>& q) {
+      grid::for_each_cell(boxes_[b].grown(1), [&](int qi, int qj, int qk) {
+        const std::array<int, 3> q{qi, qj, qk};
         int k = kKindUnknown;
         if (two_d_ && d == 2) k = kKindFixed;
         else if (!periodic_[d] && (q[d] == 0 || q[d] == n_[d]))
@@ -135,7 +139,8 @@ void VansSolver::fill_cell_ghosts(grid::BlockField<double>& f) {
         grid::IndexBox g = pad;
         g.lo[d] = face;
         g.hi[d] = face + 1;
-        for_box(g, [&](const std::array<int, 3>& q) {
+        grid::for_each_cell(g, [&](int i, int j, int k) {
+          const std::array<int, 3> q{i, j, k};
           const auto src = sh(q, d, h ? -1 : 1);
           for (int c = 0; c < nc; ++c) at(v, q, c) = at(v, src, c);
         });
@@ -159,7 +164,8 @@ void VansSolver::apply_velocity_bc(std::array<grid::BlockField<double>, 3>& u, b
       for (int d = 0; d < ndim; ++d) {
         auto v = u[d].view(b);
         grid::IndexBox fb = pad;
-        for_box(fb, [&](const std::array<int, 3>& q) {
+        grid::for_each_cell(fb, [&](int i, int j, int k) {
+          const std::array<int, 3> q{i, j, k};
           if (at(m, q) < 0.5 || at(m, sh(q, d, -1)) < 0.5) {
             bool inside = true;
             for (int e = 0; e < 3; ++e) inside = inside && (q[e] >= pad.lo[e] + (e == d ? 1 : 0));
@@ -180,7 +186,8 @@ void VansSolver::apply_velocity_bc(std::array<grid::BlockField<double>, 3>& u, b
           const int fb = h ? n_[d] : 0;
           g.lo[d] = fb;
           g.hi[d] = fb + 1;
-          for_box(g, [&](const std::array<int, 3>& q) {
+          grid::for_each_cell(g, [&](int i, int j, int k) {
+            const std::array<int, 3> q{i, j, k};
             if (is_pressure_bc(bc.type)) {
               if (extrapolate_outlets) at(v, q) = at(v, sh(q, d, h ? -1 : 1));
             }
@@ -198,7 +205,8 @@ void VansSolver::apply_velocity_bc(std::array<grid::BlockField<double>, 3>& u, b
           g.lo[d] = gc;
           g.hi[d] = gc + 1;
           const bool mirror = bc.type == BcType::wall || bc.type == BcType::inlet;
-          for_box(g, [&](const std::array<int, 3>& q) {
+          grid::for_each_cell(g, [&](int i, int j, int k) {
+            const std::array<int, 3> q{i, j, k};
             const double vin = at(v, sh(q, d, h ? -1 : 1));
             at(v, q) = mirror ? 2.0 * bc.velocity[e] - vin : vin;
           });
@@ -228,13 +236,11 @@ void VansSolver::sync_impl(bool extrapolate_outlets) {
       const grid::FieldView<const double> al = std::as_const(alpha_).view(b);
       grid::IndexBox fb = boxes_[b].grown(1);
       fb.lo[d] += 1;
-      for (int k = fb.lo[2]; k < fb.hi[2]; ++k)
-        for (int j = fb.lo[1]; j < fb.hi[1]; ++j)
-          for (int i = fb.lo[0]; i < fb.hi[0]; ++i) {
-            std::array<int, 3> q{i, j, k};
-            q[d] -= 1;
-            af(i, j, k) = 0.5 * (al(i, j, k) + al(q[0], q[1], q[2]));
-          }
+      grid::for_each_cell(fb, [&](int i, int j, int k) {
+        std::array<int, 3> q{i, j, k};
+        q[d] -= 1;
+        af(i, j, k) = 0.5 * (al(i, j, k) + al(q[0], q[1], q[2]));
+      });
     }
     halo_->fill(alpha_face_[d]);
   }
@@ -248,13 +254,15 @@ double VansSolver::dt_next() const {
   for (int b = 0; b < num_blocks(); ++b) {
     for (int d = 0; d < ndim; ++d) {
       const CView v = u_[d].view(b);
-      for_box(boxes_[b], [&](const std::array<int, 3>& q) {
+      grid::for_each_cell_in_order(boxes_[b], [&](int i, int j, int k) {
+        const std::array<int, 3> q{i, j, k};
         rate = std::max(rate, std::abs(at(v, q)) / hc(d, q[d]));
       });
     }
     if (cfg_.viscous_max > 0.0) {
       const CView nt = nu_t_.view(b);
-      for_box(boxes_[b], [&](const std::array<int, 3>& q) {
+      grid::for_each_cell_in_order(boxes_[b], [&](int i, int j, int k) {
+        const std::array<int, 3> q{i, j, k};
         double s = 0.0;
         for (int d = 0; d < ndim; ++d) s += 1.0 / (wid(d, q[d]) * wid(d, q[d]));
         vis = std::max(vis, (cfg_.nu_f + at(nt, q)) * s);

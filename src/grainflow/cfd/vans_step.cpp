@@ -56,7 +56,8 @@ StepReport VansSolver::step() {
   for (int b = 0; b < num_blocks(); ++b) {
     auto mu = mu_.view(b);
     const CView al = cv(alpha_, b), nt = cv(nu_t_, b);
-    for_box(boxes_[b].grown(1), [&](const Idx& q) {
+    grid::for_each_cell(boxes_[b].grown(1), [&](int i, int j, int k) {
+      const Idx q{i, j, k};
       at(mu, q) = (alpha_stress ? at(al, q) : 1.0) * (cfg_.nu_f + at(nt, q));
     });
   }
@@ -91,7 +92,8 @@ StepReport VansSolver::step() {
     double vn = 0.0;
     for (int b = 0; b < num_blocks(); ++b) {
       const CView mu = cv(mu_, b), al = cv(alpha_, b);
-      for_box(boxes_[b], [&](const Idx& P) {
+      grid::for_each_cell_in_order(boxes_[b], [&](int i, int j, int k) {
+        const Idx P{i, j, k};
         double sum = 0.0;
         for (int t = 0; t < ndim; ++t) sum += 1.0 / (wid(t, P[t]) * wid(t, P[t]));
         vn = std::max(vn, at(mu, P) / at(al, P) * dt * sum);
@@ -116,7 +118,8 @@ StepReport VansSolver::step() {
     std::array<CView, 3> ue{cv(u_ext_[0], b), cv(u_ext_[1], b), cv(u_ext_[2], b)};
     grid::IndexBox cb = boxes_[b];
     for (int t = 0; t < 3; ++t) cb.lo[t] -= 1;
-    for_box(cb, [&](const Idx& c) {
+    grid::for_each_cell(cb, [&](int i, int j, int k) {
+      const Idx c{i, j, k};
       double v = 0.0;
       for (int t = 0; t < ndim; ++t) v += (at(ue[t], sh(c, t, 1)) - at(ue[t], c)) / wid(t, c[t]);
       at(dv, c) = v;
@@ -160,7 +163,8 @@ StepReport VansSolver::step() {
       for (int e = 0; e < ndim && rebuild; ++e) {
         grid::IndexBox lb = box;
         lb.hi[e] += 1;
-        for_box(lb, [&](const Idx& P) {
+        grid::for_each_cell(lb, [&](int i, int j, int k) {
+          const Idx P{i, j, k};
           const Idx Q = sh(P, e, -1);
           double c = 0.0;
           const bool p_in = !(e != d && outside(e, P[e])), q_in = !(e != d && outside(e, Q[e]));
@@ -169,7 +173,7 @@ StepReport VansSolver::step() {
           at(off, P, e) = c;
         });
         if (ndim == 2) {
-          for_box(box, [&](const Idx& P) { at(off, P, 2) = 0.0; });
+          grid::for_each_cell(box, [&](int i, int j, int k) { at(off, Idx{i, j, k}, 2) = 0.0; });
         }
       }
       const auto pad = box.grown(1);
@@ -190,7 +194,8 @@ StepReport VansSolver::step() {
       // first face needs α two cells away, beyond the one ghost layer.
       const double* af_p[3] = {alpha_face_[0].storage(b).data(), alpha_face_[1].storage(b).data(),
                                alpha_face_[2].storage(b).data()};
-      for_box(box, [&](const Idx& P) {
+      grid::for_each_cell(box, [&](int i, int j, int k) {
+        const Idx P{i, j, k};
         double Vref = 1.0;
         for (int t = 0; t < 3; ++t) Vref *= (t == d ? hc(d, P[d]) : wid(t, P[t]));
         const int kP = kind(P);
@@ -328,7 +333,8 @@ StepReport VansSolver::step() {
     for (int b = 0; b < num_blocks(); ++b) {
       const CView al = cv(alpha_, b), K = cv(K_pf_, b), us = cv(u_star_[d], b);
       const grid::FieldView<const signed char> kvd = std::as_const(kind_[d]).view(b);
-      for_box(boxes_[b], [&](const Idx& P) {
+      grid::for_each_cell_in_order(boxes_[b], [&](int i, int j, int k) {
+        const Idx P{i, j, k};
         double V = 1.0;
         for (int t = 0; t < 3; ++t) V *= wid(t, P[t]);
         vol += V;
@@ -350,7 +356,8 @@ StepReport VansSolver::step() {
         const CView al = cv(alpha_, b), K = cv(K_pf_, b);
         const grid::FieldView<const signed char> kvd = std::as_const(kind_[d]).view(b);
         auto us = u_star_[d].view(b);
-        for_box(boxes_[b], [&](const Idx& P) {
+        grid::for_each_cell(boxes_[b], [&](int i, int j, int k) {
+          const Idx P{i, j, k};
           if (at(kvd, P) != kKindUnknown) return;
           const double aF = 0.5 * (at(al, P) + at(al, sh(P, d, -1)));
           const double KF = k_face(at(K, P), at(K, sh(P, d, -1)), at(al, P), at(al, sh(P, d, -1)), aF, model_a);
@@ -388,7 +395,8 @@ StepReport VansSolver::step() {
     for (int d = 0; d < 3 && rebuild; ++d) {
       grid::IndexBox lb = box;
       lb.hi[d] += 1;
-      for_box(lb, [&](const Idx& P) {
+      grid::for_each_cell(lb, [&](int i, int j, int k) {
+        const Idx P{i, j, k};
         double T = 0.0;
         const bool boundary = !periodic_[d] && (P[d] == 0 || P[d] == n_[d]);
         if (d < ndim && !boundary && at(m, P) > 0.5 && at(m, sh(P, d, -1)) > 0.5) {
@@ -402,7 +410,8 @@ StepReport VansSolver::step() {
         at(off, P, d) = T;
       });
     }
-    for_box(box, [&](const Idx& P) {
+    grid::for_each_cell_in_order(box, [&](int i, int j, int k) {
+      const Idx P{i, j, k};
       double V = 1.0;
       for (int t = 0; t < 3; ++t) V *= wid(t, P[t]);
       if (at(m, P) < 0.5) {
@@ -445,7 +454,8 @@ StepReport VansSolver::step() {
   for (int b = 0; b < num_blocks(); ++b) {
     auto rhs = rhs_.view(b);
     const CView m = cv(mask_, b);
-    for_box(boxes_[b], [&](const Idx& P) {
+    grid::for_each_cell(boxes_[b], [&](int i, int j, int k) {
+      const Idx P{i, j, k};
       if (at(m, P) < 0.5) return;
       const int reg = regions_.at(P[0], P[1], P[2]);
       if (regions_.singular[reg]) at(rhs, P) -= region_sum[reg] / static_cast<double>(regions_.cells[reg]);
@@ -465,7 +475,8 @@ StepReport VansSolver::step() {
     std::vector<double> mean(regions_.count(), 0.0);
     for (int b = 0; b < num_blocks(); ++b) {
       const CView ph = cv(phi_, b), m = cv(mask_, b);
-      for_box(boxes_[b], [&](const Idx& P) {
+      grid::for_each_cell_in_order(boxes_[b], [&](int i, int j, int k) {
+        const Idx P{i, j, k};
         if (at(m, P) < 0.5) return;
         const int reg = regions_.at(P[0], P[1], P[2]);
         if (regions_.singular[reg]) mean[reg] += at(ph, P);
@@ -475,7 +486,8 @@ StepReport VansSolver::step() {
     for (int b = 0; b < num_blocks(); ++b) {
       auto ph = phi_.view(b);
       const CView m = cv(mask_, b);
-      for_box(boxes_[b], [&](const Idx& P) {
+      grid::for_each_cell(boxes_[b], [&](int i, int j, int k) {
+        const Idx P{i, j, k};
         if (at(m, P) < 0.5) {
           at(ph, P) = 0.0;
           return;
@@ -503,7 +515,8 @@ StepReport VansSolver::step() {
         g.lo[d] = h ? n_[d] : -1;
         g.hi[d] = g.lo[d] + 1;
         const bool dir = is_pressure_bc(cfg_.bc[2 * d + h].type);
-        for_box(g, [&](const Idx& G) {
+        grid::for_each_cell(g, [&](int i, int j, int k) {
+          const Idx G{i, j, k};
           const Idx P = sh(G, d, h ? -1 : 1);
           if (!dir) {
             at(ph, G) = at(ph, P);
@@ -530,7 +543,7 @@ StepReport VansSolver::step() {
         const double KF = k_face(at(K, P), at(K, sh(P, d, -1)), at(al, P), at(al, sh(P, d, -1)), aF, model_a);
         at(x, P) -= face_coef(aF, KF) * (at(ph, P) - at(ph, sh(P, d, -1))) / hc(d, P[d]);
       };
-      for_box(fb, correct);
+      grid::for_each_cell(fb, [&](int i, int j, int k) { correct(Idx{i, j, k}); });
       // Pressure-side boundary faces in the ghost rows of the other axes.
       if (!periodic_[d])
         for (int h = 0; h < 2; ++h) {
@@ -539,7 +552,8 @@ StepReport VansSolver::step() {
           grid::IndexBox g = boxes_[b].grown(1);
           g.lo[d] = fi;
           g.hi[d] = fi + 1;
-          for_box(g, [&](const Idx& P) {
+          grid::for_each_cell(g, [&](int i, int j, int k) {
+            const Idx P{i, j, k};
             bool interior = true;
             for (int t = 0; t < 3; ++t)
               if (t != d) interior = interior && P[t] >= boxes_[b].lo[t] && P[t] < boxes_[b].hi[t];
@@ -555,7 +569,8 @@ StepReport VansSolver::step() {
   for (int b = 0; b < num_blocks(); ++b) {
     const CView m = cv(mask_, b), al = cv(alpha_, b), da = cv(dalpha_dt_, b);
     std::array<CView, 3> us{cv(u_star_[0], b), cv(u_star_[1], b), cv(u_star_[2], b)};
-    for_box(boxes_[b], [&](const Idx& P) {
+    grid::for_each_cell_in_order(boxes_[b], [&](int i, int j, int k) {
+      const Idx P{i, j, k};
       double V = 1.0;
       for (int t = 0; t < 3; ++t) V *= wid(t, P[t]);
       double div = V * at(da, P);
