@@ -5,6 +5,8 @@
 #include <ctime>
 
 #include "grainflow/core/error.hpp"
+#include "grainflow/coupling/cell_geometry.hpp"
+#include "grainflow/grid/for_each_cell.hpp"
 
 namespace gf::coupling {
 
@@ -158,12 +160,10 @@ CouplingReport CfdDemCoupler::step() {
     for (int b = 0; b < a.num_blocks(); ++b) {
       const auto& bx = a.box(b);
       const auto av = a.view(b), rv = r.view(b), an = alpha_.view(b), ap = alpha_prev_.view(b);
-      for (int k = bx.lo[2]; k < bx.hi[2]; ++k)
-        for (int j = bx.lo[1]; j < bx.hi[1]; ++j)
-          for (int i = bx.lo[0]; i < bx.hi[0]; ++i) {
-            av(i, j, k) = an(i, j, k);
-            rv(i, j, k) = have_prev_ ? (an(i, j, k) - ap(i, j, k)) / dt_c_ : 0.0;  // spec §5.6
-          }
+      grid::for_each_cell(bx, [&](int i, int j, int k) {
+        av(i, j, k) = an(i, j, k);
+        rv(i, j, k) = have_prev_ ? (an(i, j, k) - ap(i, j, k)) / dt_c_ : 0.0;  // spec §5.6
+      });
     }
     lap(&StageTimes::exchange);
     fluid_->step();
@@ -202,34 +202,28 @@ void CfdDemCoupler::fluid_acceleration() {
   // space, one-sided at walls (U_ holds one filled ghost layer: periodic images and neighbour blocks).
   const auto& g = decomp_.grid();
   const auto& per = decomp_.periodic();
+  const CellGeometry& geo = vf_.deposition().geometry();
   for (int b = 0; b < U_.num_blocks(); ++b) {
     const auto u = U_.view(b), up = U_prev_.view(b), a = Du_.view(b);
     const auto& bx = U_.box(b);
-    for (int k = bx.lo[2]; k < bx.hi[2]; ++k)
-      for (int j = bx.lo[1]; j < bx.hi[1]; ++j)
-        for (int i = bx.lo[0]; i < bx.hi[0]; ++i) {
-          const int P[3] = {i, j, k};
-          double du[3][3];  // du[d][c] = ∂u_c/∂x_d
-          for (int d = 0; d < 3; ++d) {
-            int lo[3] = {i, j, k}, hi[3] = {i, j, k};
-            const int n = g.n(d);
-            const bool has_lo = per[d] || P[d] > 0, has_hi = per[d] || P[d] < n - 1;
-            if (has_lo) --lo[d];
-            if (has_hi) ++hi[d];
-            const auto x_at = [&](int q) {  // centre of unwrapped cell q along d (periodic images)
-              if (q < 0) return g.centre(d, q + n) - (g.hi()[d] - g.lo()[d]);
-              if (q >= n) return g.centre(d, q - n) + (g.hi()[d] - g.lo()[d]);
-              return g.centre(d, q);
-            };
-            const double h = x_at(hi[d]) - x_at(lo[d]);
-            for (int c = 0; c < 3; ++c)
-              du[d][c] = h > 0.0 ? (u(hi[0], hi[1], hi[2], c) - u(lo[0], lo[1], lo[2], c)) / h : 0.0;
-          }
-          for (int c = 0; c < 3; ++c) {
-            const double dudt = have_prev_ ? (u(i, j, k, c) - up(i, j, k, c)) / dt_c_ : 0.0;
-            a(i, j, k, c) = dudt + u(i, j, k, 0) * du[0][c] + u(i, j, k, 1) * du[1][c] + u(i, j, k, 2) * du[2][c];
-          }
-        }
+    grid::for_each_cell(bx, [&](int i, int j, int k) {
+      const int P[3] = {i, j, k};
+      double du[3][3];  // du[d][c] = ∂u_c/∂x_d
+      for (int d = 0; d < 3; ++d) {
+        int lo[3] = {i, j, k}, hi[3] = {i, j, k};
+        const int n = g.n(d);
+        const bool has_lo = per[d] || P[d] > 0, has_hi = per[d] || P[d] < n - 1;
+        if (has_lo) --lo[d];
+        if (has_hi) ++hi[d];
+        const double h = geo.centre(d, hi[d]) - geo.centre(d, lo[d]);  // unwrapped: periodic images
+        for (int c = 0; c < 3; ++c)
+          du[d][c] = h > 0.0 ? (u(hi[0], hi[1], hi[2], c) - u(lo[0], lo[1], lo[2], c)) / h : 0.0;
+      }
+      for (int c = 0; c < 3; ++c) {
+        const double dudt = have_prev_ ? (u(i, j, k, c) - up(i, j, k, c)) / dt_c_ : 0.0;
+        a(i, j, k, c) = dudt + u(i, j, k, 0) * du[0][c] + u(i, j, k, 1) * du[1][c] + u(i, j, k, 2) * du[2][c];
+      }
+    });
   }
   halo1_.fill(Du_);
   U_prev_ = U_;
@@ -250,10 +244,9 @@ void CfdDemCoupler::implicit_response(const dem::ParticleStore& p, std::vector<c
     const auto s = dU_hat_.view(b);
     const auto t = dU_gather_.view(b);
     const auto& bx = dU_hat_.box(b);
-    for (int k = bx.lo[2]; k < bx.hi[2]; ++k)
-      for (int j = bx.lo[1]; j < bx.hi[1]; ++j)
-        for (int i = bx.lo[0]; i < bx.hi[0]; ++i)
-          for (int c = 0; c < 3; ++c) t(i, j, k, c) = s(i, j, k, c);
+    grid::for_each_cell(bx, [&](int i, int j, int k) {
+      for (int c = 0; c < 3; ++c) t(i, j, k, c) = s(i, j, k, c);
+    });
   }
   const Deposition& dep = vf_.deposition();
   dep.halo().fill(dU_gather_);

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "grainflow/core/error.hpp"
+#include "grainflow/grid/for_each_cell.hpp"
 #include "grainflow/parallel/fixed_point.hpp"
 
 namespace gf::coupling {
@@ -57,37 +58,34 @@ void Smoother::apply(grid::BlockField<double>& f) const {
       const auto& bx = f.box(b);
       next[b].resize(std::size_t(bx.volume()) * nc);
       std::size_t m = 0;
-      for (int k = bx.lo[2]; k < bx.hi[2]; ++k)
-        for (int j = bx.lo[1]; j < bx.hi[1]; ++j)
-          for (int i = bx.lo[0]; i < bx.hi[0]; ++i) {
-            const int c[3] = {i, j, k};
-            const double V = g.cell_volume(i, j, k);
-            for (int n = 0; n < nc; ++n, ++m) {
-              // Σ over the 6 faces of A_f (Θ_nb − Θ)/(x_nb − x), in a fixed order (split-independent).
-              double flux = 0.0;
-              for (int d = 0; d < 3; ++d) {
-                const double A = V / g.width(d, c[d]);
-                for (int s = -1; s <= 1; s += 2) {
-                  const int nb = c[d] + s;
-                  if (!geo.periodic(d) && (nb < 0 || nb >= g.n(d))) continue;  // zero flux at walls
-                  int q[3] = {i, j, k};
-                  q[d] = nb;
-                  const double dist = std::abs(geo.centre(d, nb) - geo.centre(d, c[d]));
-                  flux += A * (v(q[0], q[1], q[2], n) - v(i, j, k, n)) / dist;
-                }
-              }
-              next[b][m] = v(i, j, k, n) + dtau_ * flux / V;  // explicit Euler in pseudo-time
+      grid::for_each_cell_in_order(bx, [&](int i, int j, int k) {
+        const int c[3] = {i, j, k};
+        const double V = g.cell_volume(i, j, k);
+        for (int n = 0; n < nc; ++n, ++m) {
+          // Σ over the 6 faces of A_f (Θ_nb − Θ)/(x_nb − x), in a fixed order (split-independent).
+          double flux = 0.0;
+          for (int d = 0; d < 3; ++d) {
+            const double A = V / g.width(d, c[d]);
+            for (int s = -1; s <= 1; s += 2) {
+              const int nb = c[d] + s;
+              if (!geo.periodic(d) && (nb < 0 || nb >= g.n(d))) continue;  // zero flux at walls
+              int q[3] = {i, j, k};
+              q[d] = nb;
+              const double dist = std::abs(geo.centre(d, nb) - geo.centre(d, c[d]));
+              flux += A * (v(q[0], q[1], q[2], n) - v(i, j, k, n)) / dist;
             }
           }
+          next[b][m] = v(i, j, k, n) + dtau_ * flux / V;  // explicit Euler in pseudo-time
+        }
+      });
     }
     for (int b = 0; b < f.num_blocks(); ++b) {
       const auto v = f.view(b);
       const auto& bx = f.box(b);
       std::size_t m = 0;
-      for (int k = bx.lo[2]; k < bx.hi[2]; ++k)
-        for (int j = bx.lo[1]; j < bx.hi[1]; ++j)
-          for (int i = bx.lo[0]; i < bx.hi[0]; ++i)
-            for (int n = 0; n < nc; ++n) v(i, j, k, n) = next[b][m++];
+      grid::for_each_cell_in_order(bx, [&](int i, int j, int k) {
+        for (int n = 0; n < nc; ++n) v(i, j, k, n) = next[b][m++];
+      });
     }
   }
   seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -135,12 +133,10 @@ void Exchange::compute(const dem::ParticleStore& p, const std::vector<double>& K
     const auto s = sums_.view(b);
     const auto d = dens_.view(b);
     const auto& bx = dens_.box(b);
-    for (int k = bx.lo[2]; k < bx.hi[2]; ++k)
-      for (int j = bx.lo[1]; j < bx.hi[1]; ++j)
-        for (int i = bx.lo[0]; i < bx.hi[0]; ++i) {
-          const double V = g.cell_volume(i, j, k);
-          for (int n = 0; n < 7; ++n) d(i, j, k, n) = parallel::from_fixed(s(i, j, k, n), units[n]) / V;
-        }
+    grid::for_each_cell(bx, [&](int i, int j, int k) {
+      const double V = g.cell_volume(i, j, k);
+      for (int n = 0; n < 7; ++n) d(i, j, k, n) = parallel::from_fixed(s(i, j, k, n), units[n]) / V;
+    });
   }
   smoother_.apply(dens_);  // spec §8: smooth the summed quantities, then form K_pf and U_s from them
   for (int b = 0; b < dens_.num_blocks(); ++b) {
@@ -151,24 +147,22 @@ void Exchange::compute(const dem::ParticleStore& p, const std::vector<double>& K
     const auto U = U_cell.view(b);
     const grid::FieldView<const double> phi = share ? share->view(b) : grid::FieldView<const double>{};
     const auto& bx = dens_.box(b);
-    for (int k = bx.lo[2]; k < bx.hi[2]; ++k)
-      for (int j = bx.lo[1]; j < bx.hi[1]; ++j)
-        for (int i = bx.lo[0]; i < bx.hi[0]; ++i) {
-          const double sK = d(i, j, k, 0);
-          for (int c = 0; c < 3; ++c) {
-            const double sKv = d(i, j, k, 1 + c), sF = d(i, j, k, 4 + c);
-            Us(i, j, k, c) = sK > 0.0 ? sKv / sK : 0.0;  // U_s = Σ w K v / Σ w K, spec §4.2
-            double f = scheme_ == CouplingScheme::implicit ? -(sF - U(i, j, k, c) * sK)  // −(1/V) Σ w [F − K_p U_c], spec §4.2
-                                                             : -sF;  // explicitCouple: −(1/V) Σ w F
-            if (share) {
-              // The fluid applies φ V f (faces at walls take no source): scale up, so it gets V f (spec §4.5).
-              const double s = phi(i, j, k, c);
-              f = s > 0.0 ? f / s : 0.0;
-            }
-            fe(i, j, k, c) = f;
-          }
-          K(i, j, k) = scheme_ == CouplingScheme::implicit ? sK : 0.0;  // K_pf = (1/V) Σ w K_p, spec §4.2
+    grid::for_each_cell(bx, [&](int i, int j, int k) {
+      const double sK = d(i, j, k, 0);
+      for (int c = 0; c < 3; ++c) {
+        const double sKv = d(i, j, k, 1 + c), sF = d(i, j, k, 4 + c);
+        Us(i, j, k, c) = sK > 0.0 ? sKv / sK : 0.0;  // U_s = Σ w K v / Σ w K, spec §4.2
+        double f = scheme_ == CouplingScheme::implicit ? -(sF - U(i, j, k, c) * sK)  // −(1/V) Σ w [F − K_p U_c], spec §4.2
+                                                         : -sF;  // explicitCouple: −(1/V) Σ w F
+        if (share) {
+          // The fluid applies φ V f (faces at walls take no source): scale up, so it gets V f (spec §4.5).
+          const double s = phi(i, j, k, c);
+          f = s > 0.0 ? f / s : 0.0;
         }
+        fe(i, j, k, c) = f;
+      }
+      K(i, j, k) = scheme_ == CouplingScheme::implicit ? sK : 0.0;  // K_pf = (1/V) Σ w K_p, spec §4.2
+    });
   }
 }
 
@@ -178,10 +172,9 @@ core::Vec3 Exchange::deposited_force() const {
     const auto s = sums_.view(b);
     const auto& bx = sums_.box(b);
     std::int64_t q[3] = {0, 0, 0};
-    for (int k = bx.lo[2]; k < bx.hi[2]; ++k)
-      for (int j = bx.lo[1]; j < bx.hi[1]; ++j)
-        for (int i = bx.lo[0]; i < bx.hi[0]; ++i)
-          for (int c = 0; c < 3; ++c) q[c] += s(i, j, k, 4 + c);
+    grid::for_each_cell_in_order(bx, [&](int i, int j, int k) {
+      for (int c = 0; c < 3; ++c) q[c] += s(i, j, k, 4 + c);
+    });
     for (int c = 0; c < 3; ++c) t[c] += parallel::from_fixed(q[c], F_unit_);
   }
   return t;

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "grainflow/coupling/cell_geometry.hpp"
+#include "grainflow/grid/for_each_cell.hpp"
 
 namespace gf::coupling {
 
@@ -22,22 +23,20 @@ FluidExchangeMap::FluidExchangeMap(const parallel::Decomposition& decomp, int ra
     const auto v = share_.view(b);
     const auto fw = face_w_.view(b);
     const auto& bx = share_.box(b);
-    for (int k = bx.lo[2]; k < bx.hi[2]; ++k)
-      for (int j = bx.lo[1]; j < bx.hi[1]; ++j)
-        for (int i = bx.lo[0]; i < bx.hi[0]; ++i) {
-          const double V = g.cell_volume(i, j, k);
-          for (int d = 0; d < 3; ++d) {
-            double s = 0.0;
-            for (int h = 0; h < 2; ++h) {
-              std::array<int, 3> q{i, j, k};
-              q[d] += h;
-              const double w = solved(d, q) ? face_volume(d, q) / V : 0.0;
-              fw(i, j, k, 2 * d + h) = w;
-              s += 0.5 * w;
-            }
-            v(i, j, k, d) = s;
-          }
+    grid::for_each_cell(bx, [&](int i, int j, int k) {
+      const double V = g.cell_volume(i, j, k);
+      for (int d = 0; d < 3; ++d) {
+        double s = 0.0;
+        for (int h = 0; h < 2; ++h) {
+          std::array<int, 3> q{i, j, k};
+          q[d] += h;
+          const double w = solved(d, q) ? face_volume(d, q) / V : 0.0;
+          fw(i, j, k, 2 * d + h) = w;
+          s += 0.5 * w;
         }
+        v(i, j, k, d) = s;
+      }
+    });
   }
 }
 
@@ -72,26 +71,24 @@ void FluidExchangeMap::exchange_velocity(const cfd::VansSolver& fluid, const gri
     const auto fw = face_w_.view(b);
     const grid::FieldView<const double> u[3] = {fluid.u(0).view(b), fluid.u(1).view(b), fluid.u(2).view(b)};
     const auto& bx = out.box(b);
-    for (int k = bx.lo[2]; k < bx.hi[2]; ++k)
-      for (int j = bx.lo[1]; j < bx.hi[1]; ++j)
-        for (int i = bx.lo[0]; i < bx.hi[0]; ++i) {
-          const double ac = a(i, j, k);
-          const double a_nb[3][2] = {{a(i - 1, j, k), a(i + 1, j, k)},
-                                     {a(i, j - 1, k), a(i, j + 1, k)},
-                                     {a(i, j, k - 1), a(i, j, k + 1)}};
-          for (int d = 0; d < 3; ++d) {
-            double s = 0.0;
-            for (int h = 0; h < 2; ++h) {
-              const double w = fw(i, j, k, 2 * d + h);  // V_F/V_c, 0 on faces the solver does not solve
-              if (w == 0.0) continue;
-              const double r = 0.5 * (ac + a_nb[d][h]) / ac;  // aF/α_c
-              const double kappa = model_a_ ? 0.5 * r * r : 0.5 * r;  // the solver's series face K_pf
-              const int q[3] = {i + (d == 0 ? h : 0), j + (d == 1 ? h : 0), k + (d == 2 ? h : 0)};
-              s += kappa * w * u[d](q[0], q[1], q[2]);
-            }
-            o(i, j, k, d) = s;
-          }
+    grid::for_each_cell(bx, [&](int i, int j, int k) {
+      const double ac = a(i, j, k);
+      const double a_nb[3][2] = {{a(i - 1, j, k), a(i + 1, j, k)},
+                                 {a(i, j - 1, k), a(i, j + 1, k)},
+                                 {a(i, j, k - 1), a(i, j, k + 1)}};
+      for (int d = 0; d < 3; ++d) {
+        double s = 0.0;
+        for (int h = 0; h < 2; ++h) {
+          const double w = fw(i, j, k, 2 * d + h);  // V_F/V_c, 0 on faces the solver does not solve
+          if (w == 0.0) continue;
+          const double r = 0.5 * (ac + a_nb[d][h]) / ac;  // aF/α_c
+          const double kappa = model_a_ ? 0.5 * r * r : 0.5 * r;  // the solver's series face K_pf
+          const int q[3] = {i + (d == 0 ? h : 0), j + (d == 1 ? h : 0), k + (d == 2 ? h : 0)};
+          s += kappa * w * u[d](q[0], q[1], q[2]);
         }
+        o(i, j, k, d) = s;
+      }
+    });
   }
 }
 

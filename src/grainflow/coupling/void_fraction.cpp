@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "grainflow/core/error.hpp"
+#include "grainflow/grid/for_each_cell.hpp"
 #include "grainflow/parallel/fixed_point.hpp"
 
 namespace gf::coupling {
@@ -56,10 +57,9 @@ VoidFractionReport VoidFraction::compute(const dem::ParticleStore& p, grid::Bloc
       const auto ap = alpha_p_.view(b);
       const auto v = vol_.view(b);
       const auto& bx = alpha_p_.box(b);
-      for (int k = bx.lo[2]; k < bx.hi[2]; ++k)
-        for (int j = bx.lo[1]; j < bx.hi[1]; ++j)
-          for (int i = bx.lo[0]; i < bx.hi[0]; ++i)
-            ap(i, j, k) = parallel::from_fixed(v(i, j, k), vol_unit_) / g.cell_volume(i, j, k);
+      grid::for_each_cell(bx, [&](int i, int j, int k) {
+        ap(i, j, k) = parallel::from_fixed(v(i, j, k), vol_unit_) / g.cell_volume(i, j, k);
+      });
     }
     smoother->apply(alpha_p_);  // conservative: Σ α_p V_c kept to round-off (spec §8)
   }
@@ -67,22 +67,20 @@ VoidFractionReport VoidFraction::compute(const dem::ParticleStore& p, grid::Bloc
     const auto a = alpha.view(b);
     const auto v = vol_.view(b);
     const auto& bx = alpha.box(b);
-    for (int k = bx.lo[2]; k < bx.hi[2]; ++k)
-      for (int j = bx.lo[1]; j < bx.hi[1]; ++j)
-        for (int i = bx.lo[0]; i < bx.hi[0]; ++i) {
-          const double Vc = g.cell_volume(i, j, k);
-          const double Vp = smooth ? alpha_p_.view(b)(i, j, k) * Vc : parallel::from_fixed(v(i, j, k), vol_unit_);
-          const double af = 1.0 - Vp / Vc;  // spec §5.1
-          rep.particle_volume += Vp;
-          rep.alpha_min_seen = std::min(rep.alpha_min_seen, af);
-          if (af < alpha_min_) {  // floor; the excess is lost and reported (spec §5.1)
-            rep.lost_volume += (alpha_min_ - af) * Vc;
-            ++rep.clipped_cells;
-            a(i, j, k) = alpha_min_;
-          } else {
-            a(i, j, k) = af;
-          }
-        }
+    grid::for_each_cell_in_order(bx, [&](int i, int j, int k) {
+      const double Vc = g.cell_volume(i, j, k);
+      const double Vp = smooth ? alpha_p_.view(b)(i, j, k) * Vc : parallel::from_fixed(v(i, j, k), vol_unit_);
+      const double af = 1.0 - Vp / Vc;  // spec §5.1
+      rep.particle_volume += Vp;
+      rep.alpha_min_seen = std::min(rep.alpha_min_seen, af);
+      if (af < alpha_min_) {  // floor; the excess is lost and reported (spec §5.1)
+        rep.lost_volume += (alpha_min_ - af) * Vc;
+        ++rep.clipped_cells;
+        a(i, j, k) = alpha_min_;
+      } else {
+        a(i, j, k) = af;
+      }
+    });
   }
   return rep;
 }
@@ -103,13 +101,11 @@ void VoidFraction::mean_particle_velocity(const dem::ParticleStore& p, grid::Blo
     const auto u = u_p.view(b);
     const auto m = mom_.view(b);
     const auto& bx = u_p.box(b);
-    for (int k = bx.lo[2]; k < bx.hi[2]; ++k)
-      for (int j = bx.lo[1]; j < bx.hi[1]; ++j)
-        for (int i = bx.lo[0]; i < bx.hi[0]; ++i) {
-          const std::int64_t qv = m(i, j, k, 0);
-          for (int d = 0; d < 3; ++d)
-            u(i, j, k, d) = qv > 0 ? static_cast<double>(m(i, j, k, 1 + d)) / static_cast<double>(qv) : 0.0;
-        }
+    grid::for_each_cell(bx, [&](int i, int j, int k) {
+      const std::int64_t qv = m(i, j, k, 0);
+      for (int d = 0; d < 3; ++d)
+        u(i, j, k, d) = qv > 0 ? static_cast<double>(m(i, j, k, 1 + d)) / static_cast<double>(qv) : 0.0;
+    });
   }
 }
 
@@ -121,9 +117,9 @@ void void_fraction_rate(const grid::BlockField<double>& alpha_prev, const grid::
     const auto a0 = alpha_prev.view(b);
     const auto a1 = alpha_next.view(b);
     const auto& bx = rate.box(b);
-    for (int k = bx.lo[2]; k < bx.hi[2]; ++k)
-      for (int j = bx.lo[1]; j < bx.hi[1]; ++j)
-        for (int i = bx.lo[0]; i < bx.hi[0]; ++i) r(i, j, k) = (a1(i, j, k) - a0(i, j, k)) / dt_c;  // spec §5.6
+    grid::for_each_cell(bx, [&](int i, int j, int k) {
+      r(i, j, k) = (a1(i, j, k) - a0(i, j, k)) / dt_c;  // spec §5.6
+    });
   }
 }
 
