@@ -64,9 +64,32 @@ def test_restart_is_bit_for_bit(tmp_path):
     assert np.array_equal(s["id"], c["id"])
     assert np.array_equal(s["x"], c["x"]), "restart diverged from the straight run"
     assert np.array_equal(s["v"], c["v"])
-    # The restarted time series continues without duplicated rows.
+    # The restarted time series continues without duplicated rows: the file is the straight run's, byte for byte.
     t = cont.timeseries()["time"]
     assert np.all(np.diff(t) > 0)
+    assert (cont.out / "timeseries.csv").read_bytes() == (straight.out / "timeseries.csv").read_bytes()
+
+
+def test_timeseries_is_written_in_the_python_csv_form(tmp_path):
+    """The engine writes timeseries.csv as Python's csv module with repr() of the floats did (the form of every
+    earlier run's file): re-writing the parsed rows that way gives the same bytes."""
+    import csv
+    import io
+
+    res = run(PILE, out=tmp_path / "a", end_time=0.02)
+    raw = (res.out / "timeseries.csv").read_bytes()
+    with open(res.out / "timeseries.csv", newline="") as f:
+        rows = list(csv.reader(f))
+    assert tuple(rows[0]) == grainflow.simulation._TS_COLUMNS == tuple(grainflow._engine.Simulation.timeseries_columns())
+    assert len(rows) == 1 + 3  # t = 0 and every output.csv_every (= output.every, 10 ms)
+    buf = io.StringIO(newline="")
+    w = csv.writer(buf)
+    w.writerow(rows[0])
+    for r in rows[1:]:
+        w.writerow([str(int(v)) if c in ("step", "n_particles", "contacts") else repr(float(v))
+                    for c, v in zip(rows[0], r)])
+    assert buf.getvalue().encode() == raw
+    assert rows[-1][1] == "20000" and float(rows[-1][0]) == pytest.approx(0.02)
 
 
 def test_particle_view_detects_relayout(tmp_path):
@@ -210,3 +233,31 @@ def test_unsupported_combinations_are_refused_with_the_key(tmp_path):
                                              {"t0": 0.01, "t1": 0.03, "coefficients": [0.1]}]}
     with pytest.raises(grainflow.CaseError, match=r"walls\[1\]\.motion\.pieces\[1\]\.t0"):
         Simulation(grainflow.check_case(case, source=str(PILE)), out=tmp_path / "overlap")
+
+
+def test_callback_error_reaches_the_caller(tmp_path):
+    """The engine's loop calls the callback; an exception raised there comes back to run()'s caller as it was."""
+    seen = []
+
+    def cb(sim):
+        seen.append(sim.step)
+        raise ValueError("stop here")
+
+    with pytest.raises(ValueError, match="stop here"):
+        run(PILE, out=tmp_path, end_time=0.02, callback=cb)
+    assert seen == [10000]
+
+
+def test_selected_models_in_check_output_and_run_json(tmp_path, capsys):
+    """The run log and `grainflow check` name each model the engine selected, read back from the engine's own
+    configuration; run.json records them."""
+    import json
+
+    from grainflow.cli import main
+
+    assert main(["check", str(PILE)]) == 0
+    out = capsys.readouterr().out
+    rolling = grainflow.load_case(PILE)["dem"]["rolling_friction"]
+    assert f"Selecting dem.rolling_friction: {rolling}" in out
+    r = run(PILE, out=tmp_path / "m", end_time=0.0005)
+    assert json.loads((r.out / "run.json").read_text())["models"] == {"dem.rolling_friction": rolling}
