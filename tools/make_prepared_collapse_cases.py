@@ -1,23 +1,23 @@
 #!/usr/bin/env python3
-"""Rewrite the collapse cases to build their packing by the spec's procedure (case-column-collapse §4).
+"""Rewrite the collapse cases to build their packing by the documented procedure (docs/collapse.md §4).
 
     python tools/make_prepared_collapse_cases.py [NAME ...]
 
 For each case (default: the four full-size cases and the thin 3 mm slice) the case file keeps its materials,
 pairs, floor and side walls, DEM and output settings (and their spec comments) and gets:
 
-* ``domain.hi.z = 0.25 m`` with a removing top (``remove_outside = ["z_hi"]``, §4 step 1), no top wall;
-* the gate as a two-triangle STL mesh ``gate.stl`` at X₀, lower edge 1 d above the floor (§4 step 3), up to the
+* ``domain.hi.z = 0.25 m`` with a removing top (``remove_outside = ["z_hi"]``, docs/collapse.md §4 step 1), no top wall;
+* the gate as a two-triangle STL mesh ``gate.stl`` at X₀, lower edge 1 d above the floor (docs/collapse.md §4 step 3), up to the
   domain top, wider than the slice (so periodic images meet it);
 * ``[[prepare]]`` steps: the bottom layer (random spheres over the whole floor, settled, centres above 1.0 d
   deleted, the rest frozen and re-labelled ``glass_layer``), two fillings of the column region with settling,
-  the trim at the target height and a relaxation, each settling until E_kin < 1e-8 J (§4 steps 2, 4–7);
+  the trim at the target height and a relaxation, each settling until E_kin < 1e-8 J (docs/collapse.md §4 steps 2, 4–7);
 * the gate law from t = 0 (the end of the preparation) and the end time 1 s (fast; 0.8 s thin) or 120 s (slow)
   after it.
 
 Counts are derived here (not tuned to any result): the layer holds 2.29 spheres per d² (a settled thickness of
 about 2 d at solid fraction 0.6, so that the cut at 1.0 d leaves a closed rough layer); the first filling is the
-column region z_L + r < z < min(2 H, 0.25 m) at solid fraction 0.25 (§4 step 4 allows ≤ 0.3; 0.25 keeps random
+column region z_L + r < z < min(2 H, 0.25 m) at solid fraction 0.25 (docs/collapse.md §4 step 4 allows ≤ 0.3; 0.25 keeps random
 placement fast in 3 d slices; 0.3 for the slow cases, whose 15.8 cm column does not fit twice under the 25 cm
 top otherwise); the second fills the free space above the settled first filling at the same
 fraction. The script checks that the two fillings settle (at n = 0.40) at least 10 % above the trim height.
@@ -35,7 +35,7 @@ sys.path.insert(0, str(ROOT / "python"))
 
 from grainflow.analysis.collapse_setup import gate_pieces  # noqa: E402
 
-TOP = 0.25  # m, §4 step 1
+TOP = 0.25  # m, docs/collapse.md §4 step 1
 PHI_FILL = 0.25
 LAYER_PER_D2 = 2.29
 N_SETTLED = 0.40  # porosity assumed for the check of the fill counts (Tables 6.4/6.10)
@@ -97,7 +97,7 @@ def rewrite(name: str) -> None:
     text = path.read_text()
     blocks = _blocks(text)
     v_p = math.pi * d**3 / 6
-    # Target: fast H0 = 1.7 X0 above the layer (§4 step 6; z_L taken as the cut height 1.0 d), slow 15.8 cm
+    # Target: fast H0 = 1.7 X0 above the layer (docs/collapse.md §4 step 6; z_L taken as the cut height 1.0 d), slow 15.8 cm
     # from the floor.
     z_trim = d + 1.7 * x0 if kind == "fast" else 0.158
     z_lo_fill = 1.5 * d  # above the highest layer sphere (centres <= 1.0 d)
@@ -135,7 +135,7 @@ def rewrite(name: str) -> None:
             b = re.sub(r"^hi = \[([^,]+), ([^,]+), [^\]]+\]", rf"hi = [\1, \2, {TOP!r}]", b, flags=re.M)
             b = re.sub(r"^cells = \[[^\]]+\]", f"cells = [{cells[0]}, {cells[1]}, {nz}]", b, flags=re.M)
             b = re.sub(r"^# The removing boundary.*\n# through the top.*\nremove_outside = .*\n", "", b, flags=re.M)
-            b = b.rstrip("\n") + ("\n# The removing boundary of spec §4 step 1: the domain ends 25 cm above the floor; "
+            b = b.rstrip("\n") + ("\n# The removing boundary of docs/collapse.md §4 step 1: the domain ends 25 cm above the floor; "
                                   "a particle that leaves\n# through the top is deleted, not reflected.\n"
                                   "remove_outside = [\"z_hi\"]\n\n")
         elif table == "[[walls]]" and nm == "top":
@@ -145,10 +145,10 @@ def rewrite(name: str) -> None:
             pieces = gate_pieces(0.0) if kind == "fast" else [{"t0": 0.0, "t1": math.inf, "coefficients": [0.0007]}]
             pc = ",\n".join(f"  {{ t0 = {p['t0']!r}, t1 = {'inf' if math.isinf(p['t1']) else repr(p['t1'])}, "
                             f"coefficients = [{', '.join(repr(c) for c in p['coefficients'])}] }}" for p in pieces)
-            law = ("Gate law Eq. 6.9 with the corrected switch time t_s = 0.087 s (spec §5.2, errata 3), from t = 0:\n"
+            law = ("Gate law Eq. 6.9 with the corrected switch time t_s = 0.087 s (docs/collapse.md §5, errata 3), from t = 0:\n"
                    "# v = -32.7 t^2 + 8.108 t + 0.3443 m/s for t < t_s, then 0.8 m/s." if kind == "fast" else
-                   "Gate lifted at 0.7 mm/s from t = 0 (spec §5.1).")
-            b = (f"[[walls]]\n# The gate (spec §4 step 3): a planar two-triangle mesh at x = X0 = {x0!r} m, lower edge "
+                   "Gate lifted at 0.7 mm/s from t = 0 (docs/collapse.md §5).")
+            b = (f"[[walls]]\n# The gate (docs/collapse.md §4 step 3): a planar two-triangle mesh at x = X0 = {x0!r} m, lower edge "
                  f"1 d above the floor\n# (on the fixed layer), up to the domain top, 3 W wide so that periodic images "
                  f"meet it too (gate.stl,\n# written by tools/make_prepared_collapse_cases.py). Two-sided: a departure "
                  f"from the spec's one-sided mesh, as\n# the real plate: the layer settles on both sides of it and the "
@@ -163,8 +163,8 @@ def rewrite(name: str) -> None:
                                 n_top, z_trim, kind, phi))
         out.append(b)
     header = (f"# {'Fast' if kind == 'fast' else 'Slow'} dry column collapse, {d * 1e3:g} mm glass beads, X0 = {x0!r} m, "
-              f"periodic slice W = {W!r} m: spec\n# case-column-collapse §6.{'3' if kind == 'fast' else '2'}, "
-              f"packing built by the procedure of §4 ([[prepare]]), gate from t = 0.\n"
+              f"periodic slice W = {W!r} m: the set-up of\n# docs/collapse.md §2, "
+              f"packing built by the procedure of docs/collapse.md §4 ([[prepare]]), gate from t = 0.\n"
               f"# Written by tools/make_prepared_collapse_cases.py from the earlier hand-written case; see README.md.\n"
               + ("# NOT RUNNABLE ON A DEVELOPMENT CPU: the collapse alone is 1.2e8 DEM steps (120 s at 1 µs; twice that at 0.5 µs) "
                  "with 30 000\n# to 100 000 particles (the dissertation needed about 105 h on 48 cores for 3 mm); "
@@ -180,10 +180,10 @@ def rewrite(name: str) -> None:
 
 def _inserts(d, r, x0, W, L, z_layer, n_lc, n_lr, z_lo, z_hi, n_fill, n_top, z_trim, kind, phi) -> str:
     f = _fmt
-    trim_doc = ("H0 = 1.7 X0 above the fixed layer (\"H0 excludes the fixed layer\", §6.3.5), the layer top taken "
-                "as the cut height 1.0 d" if kind == "fast" else "15.8 cm from the floor, the layer included (§4 step 6)")
-    return f'''# --- packing (spec case-column-collapse §4), generated by tools/make_prepared_collapse_cases.py -------------
-# Bottom layer (§4 step 2): random spheres over the whole floor, {LAYER_PER_D2} per d^2 (a settled thickness of about
+    trim_doc = ("H0 = 1.7 X0 above the fixed layer (\"H0 excludes the fixed layer\", docs/collapse.md §2), the layer top taken "
+                "as the cut height 1.0 d" if kind == "fast" else "15.8 cm from the floor, the layer included (docs/collapse.md §4 step 6)")
+    return f'''# --- packing (docs/collapse.md §4), generated by tools/make_prepared_collapse_cases.py -------------
+# Bottom layer (docs/collapse.md §4 step 2): random spheres over the whole floor, {LAYER_PER_D2} per d^2 (a settled thickness of about
 # 2 d), in two groups split at the gate so that no sphere is placed across it.
 [[insert]]
 kind = "random"
@@ -203,7 +203,7 @@ region = {{ lo = [{f(x0)}, 0.0, 0.0], hi = [{f(L)}, {f(W)}, {f(z_layer)}] }}
 count = {n_lr}
 stage = "prepare"
 
-# Fillings (§4 steps 4-5): random spheres in r < x < X0 - r above the layer, up to min(2 H, 25 cm), at solid
+# Fillings (docs/collapse.md §4 steps 4-5): random spheres in r < x < X0 - r above the layer, up to min(2 H, 25 cm), at solid
 # fraction {phi}; the second fills the free space above the settled first one at the same fraction.
 [[insert]]
 kind = "random"
@@ -232,19 +232,19 @@ kind = "insert"
 group = "layer_runout"
 
 [[prepare]]
-# Settling until E_kin < 1e-8 J (the spec's relax criterion, §4 step 4 choice).
+# Settling until E_kin < 1e-8 J (the documented relax criterion, docs/collapse.md §4 step 4 choice).
 kind = "settle"
 until_ke = 1e-8
 max_time = 5.0
 
 [[prepare]]
-# The cut at centre height 1.0 d (§4 step 2 choice).
+# The cut at centre height 1.0 d (docs/collapse.md §4 step 2 choice).
 kind = "delete"
 above = {f(d)}
 
 [[prepare]]
 # Every remaining sphere (centres <= 1.0 d) is frozen and re-labelled glass_layer (the layer's material is glass,
-# §4 step 2; the copy only marks it in the output).
+# docs/collapse.md §4 step 2; the copy only marks it in the output).
 kind = "freeze"
 below = {f(2 * d)}
 material = "glass_layer"
@@ -268,19 +268,19 @@ until_ke = 1e-8
 max_time = 5.0
 
 [[prepare]]
-# Trim (§4 step 6): centres above {f(z_trim)} m deleted: {trim_doc}.
+# Trim (docs/collapse.md §4 step 6): centres above {f(z_trim)} m deleted: {trim_doc}.
 kind = "delete"
 above = {f(z_trim)}
 
 [[prepare]]
-# Relax (§4 step 7) until E_kin < 1e-8 J.
+# Relax (docs/collapse.md §4 step 7) until E_kin < 1e-8 J.
 kind = "settle"
 until_ke = 1e-8
 min_time = 0.01
 max_time = 5.0
 
 [[prepare]]
-# Marker layers (§4 step 8): the mobile spheres get the tags 1, 2, ... of 2 cm layers above the layer cut
+# Marker layers (docs/collapse.md §4 step 8): the mobile spheres get the tags 1, 2, ... of 2 cm layers above the layer cut
 # (labels only, no effect on the physics; `grainflow report collapse` draws them). The dissertation's marker
 # packing C: add alternate_material = "<a copy of glass>" (fast) or alternate_diameter_increase = 2e-7 (slow).
 kind = "mark"
@@ -298,10 +298,10 @@ def readme(name: str, running: str | None = None, results: str | None = None) ->
               re.finditer(r'name = "([a-z_]+)"\n(?:.*\n){2}region = .*\ncount = (\d+)', text)}
     z_trim = d + 1.7 * x0 if kind == "fast" else 0.158
     e, mu = ("0.98", "0.48") if d == 0.003 else ("0.84", "0.42")
-    mats = (f"\"fast dry, final\" (§6.1): e = {e}, μ_s = {mu}, μ_s,w = 0.5, μ_r = 0.007" if kind == "fast" else
-            f"baseline (§6.1): e = {e}, μ_s = μ_s,w = {mu}, μ_r = 0.005")
+    mats = (f"\"fast dry, final\" (docs/collapse.md §3): e = {e}, μ_s = {mu}, μ_s,w = 0.5, μ_r = 0.007" if kind == "fast" else
+            f"baseline (docs/collapse.md §3): e = {e}, μ_s = μ_s,w = {mu}, μ_r = 0.005")
     law = ("Eq. 6.9 with the corrected switch time t_s = 0.087 s (§5.2, errata 3): v = −32.7 t² + 8.108 t + "
-           "0.3443 m/s, then 0.8 m/s" if kind == "fast" else "0.7 mm/s (§5.1)")
+           "0.3443 m/s, then 0.8 m/s" if kind == "fast" else "0.7 mm/s (docs/collapse.md §5)")
     thin = name.endswith("_thin")
     slice_note = (" — a 3 d slice instead of 15 d (4.5 cm), so that it runs on one core in well under an hour; "
                   "lengths, times and materials are those of `collapse_fast_3mm`" if thin else "")
@@ -310,17 +310,17 @@ def readme(name: str, running: str | None = None, results: str | None = None) ->
         f"# {'Fast' if kind == 'fast' else 'Slow'} dry column collapse, {d * 1e3:g} mm glass beads, W = {W * 100:g} cm"
         + (" (thin slice)" if thin else ""), "",
         "## Features",
-        f"- Spec case-column-collapse §6.{'3' if kind == 'fast' else '2'}: X₀ = {x0 * 100:g} cm, "
+        f"- The set-up of [docs/collapse.md §2](../../docs/collapse.md#s2): X₀ = {x0 * 100:g} cm, "
         + (f"H₀ = {1.7 * x0 * 100:.4g} cm above the fixed layer (a = 1.7)" if kind == "fast" else
            "column 15.8 cm from the floor (layer included)")
         + f", tank 25 cm, periodic slice W = {W * 100:g} cm{slice_note}.",
-        f"- Material set {mats}; Hertz–Mindlin with Tsuji damping, EPSD2 rolling resistance (also particle–wall, §8).",
-        "- The packing is built by the spec's procedure (§4) as `[[prepare]]` steps of the case: a random layer "
+        f"- Material set {mats}; Hertz–Mindlin with Tsuji damping, EPSD2 rolling resistance (also particle–wall, docs/collapse.md §3).",
+        "- The packing is built by the documented procedure (docs/collapse.md §4) as `[[prepare]]` steps of the case: a random layer "
         "settled over the whole floor, cut at centre height 1.0 d and frozen; two random fillings of the column "
         "with settling; the trim; a relaxation — every settling until E_kin < 10⁻⁸ J. Then the clock is set to "
         "t = 0 and the gate starts.",
         f"- Gate: a two-triangle STL mesh (`gate.stl`) at X₀, lower edge 1 d above the floor, lifted by {law}.",
-        f"- Top: the domain ends 25 cm above the floor with a removing boundary (`domain.remove_outside`, §4 step 1).",
+        f"- Top: the domain ends 25 cm above the floor with a removing boundary (`domain.remove_outside`, docs/collapse.md §4 step 1).",
         "", "## Files",
         "- `case.toml`: the case; written by `tools/make_prepared_collapse_cases.py` (counts derived there, see "
         "its docstring); every value carries its spec section.",
@@ -337,9 +337,9 @@ def readme(name: str, running: str | None = None, results: str | None = None) ->
         + "; relax. The preparation writes `packing.csv`, `packing.json` (counts and porosities: core 2 d from "
         "walls, layer and top; bulk with and without the layer) and `prepare.csv` (energy log) to the output "
         "folder. The run proper starts from this packing at t = 0 with the gate law; the analysis measures times "
-        "from the first slumping motion t₀ (§9.1) in t_c = √(H₀/g).",
-        "", "## Departures from the spec's procedure (case-column-collapse §4), and why", "",
-        "| spec §4 step | here | why |", "|---|---|---|",
+        "from the first slumping motion t₀ (docs/collapse.md §6.1) in t_c = √(H₀/g).",
+        "", "## Departures from the documented procedure (docs/collapse.md §4), and why", "",
+        "| docs/collapse.md §4 step | here | why |", "|---|---|---|",
         "| 2. \"insert a small number of particles\" | 2.29 per d² over the whole floor | the number is not "
         "stated; this gives a closed layer after the cut (≈ 1 per d² remain) |",
         "| 3. one-sided gate mesh | two-sided | the layer settles on both sides of the plate and the run-out meets "

@@ -36,22 +36,22 @@ MEASURED = {
         "tip_velocity": (0.603, 0.019, 0.71, 0.012, "m/s", "Tables 6.16/6.12"),
         "t_wall_tc": (3.0, None, 3.09, 0.074, "t_c", "Tables 6.11/6.12 (≈ 3.0 for the tests)"),
         "t_final_width_tc": (3.2, 0.30, 3.09, 0.02, "t_c", "Table 6.16 / Table 6.17 ∅ Dry sim"),
-        "t_acc_end_tc": (0.8, None, 0.9, None, "t_c", "validation-data §6.3/§6.4 (text)"),
-        "ke_peak_tc": (None, None, 1.92, 0.002, "t_c", "validation-data §6.4 (text; erratum 5)"),
-        "runout": (0.25, None, None, None, "m", "tests reach the far wall (validation-data §6.7)"),
-        # Slip joint: tests ≈ 60° then ≈ 50° (validation-data §6.3/§6.4); DEM μ_s,w = 0.5: Table 6.12 note and
+        "t_acc_end_tc": (0.8, None, 0.9, None, "t_c", "Plenker (2020), docs/collapse.md §2/Plenker (2020), docs/collapse.md §2 (text)"),
+        "ke_peak_tc": (None, None, 1.92, 0.002, "t_c", "Plenker (2020), docs/collapse.md §2 (text; erratum 5)"),
+        "runout": (0.25, None, None, None, "m", "tests reach the far wall (docs/collapse.md §7)"),
+        # Slip joint: tests ≈ 60° then ≈ 50° (Plenker (2020), docs/collapse.md §2/Plenker (2020), docs/collapse.md §2); DEM μ_s,w = 0.5: Table 6.12 note and
         # Table 6.13 (49.7° ± 1.203° at 2.12 t_c).
-        "slip_135": (60.0, None, 46.3, None, "deg", "validation-data §6.4; Table 6.12 note"),
-        "slip_212": (50.0, None, 49.7, 1.203, "deg", "validation-data §6.4; Tables 6.12/6.13"),
-        "contact_ratio_min": (None, None, 0.389, None, "-", "§6.4: 264 676 / 679 943 at 2.12 t_c (derived)"),
+        "slip_135": (60.0, None, 46.3, None, "deg", "Plenker (2020), docs/collapse.md §2; Table 6.12 note"),
+        "slip_212": (50.0, None, 49.7, 1.203, "deg", "Plenker (2020), docs/collapse.md §2; Tables 6.12/6.13"),
+        "contact_ratio_min": (None, None, 0.389, None, "-", "docs/collapse.md §2: 264 676 / 679 943 at 2.12 t_c (derived)"),
     },
     "1p15mm_fast": {
         # Tests: Table 6.16 "∅ Dry"; DEM: Table 6.17 "∅ Dry sim".
         "angle": (21.5, 0.31, 16.6, 0.32, "deg", "Tables 6.16/6.17"),
         "tip_velocity": (0.663, 0.011, 0.729, 0.004, "m/s", "Tables 6.16/6.17"),
         "t_final_width_tc": (3.0, 0.07, 3.08, 0.04, "t_c", "Tables 6.16/6.17"),
-        "t_acc_end_tc": (0.8, None, 1.0, None, "t_c", "validation-data §6.3/§6.4 (text)"),
-        "ke_peak_tc": (None, None, 1.88, 0.024, "t_c", "validation-data §6.4 (text)"),
+        "t_acc_end_tc": (0.8, None, 1.0, None, "t_c", "Plenker (2020), docs/collapse.md §2/Plenker (2020), docs/collapse.md §2 (text)"),
+        "ke_peak_tc": (None, None, 1.88, 0.024, "t_c", "Plenker (2020), docs/collapse.md §2 (text)"),
         "runout": (0.25, None, None, None, "m", "tests reach the far wall"),
     },
     "3mm_slow": {
@@ -64,14 +64,14 @@ MEASURED = {
     "1p15mm_slow": {
         # Tests: Table 6.3 (single slope; duration of tests 1-4); DEM: §6.3.2 text (Table 6.5 erratum 7).
         "single": (23.4, 0.22, None, None, "deg", "Table 6.3"),
-        "top": (None, None, 18.3, 0.67, "deg", "§6.3.2 text"),
-        "foot": (None, None, 21.5, 0.32, "deg", "§6.3.2 text"),
-        "ratio": (None, None, 1.2, 0.06, "-", "§6.3.2 text"),
+        "top": (None, None, 18.3, 0.67, "deg", "docs/collapse.md §2 text"),
+        "foot": (None, None, 21.5, 0.32, "deg", "docs/collapse.md §2 text"),
+        "ratio": (None, None, 1.2, 0.06, "-", "docs/collapse.md §2 text"),
         "duration_slow": (102.2, 2.2, None, None, "s", "Table 6.3"),
     },
 }
 
-#: Column length X0 and tank length L [m] of the tests behind each MEASURED set (spec §2.2, §2.3).
+#: Column length X0 and tank length L [m] of the tests behind each MEASURED set (docs/collapse.md §2, §2).
 MEASURED_GEOMETRY = {"3mm_fast": (0.062, 0.25), "1p15mm_fast": (0.062, 0.25), "3mm_slow": (0.093, 0.25),
                      "1p15mm_slow": (0.093, 0.25)}
 
@@ -224,7 +224,7 @@ def write_collapse_report(run_dir, *, case=None, measured: str = "3mm_fast", tim
     ax.grid(alpha=0.3)
     contacts_png = _save(fig, out / "contacts.png")
 
-    # marker layers (a [[prepare]] kind = "mark" step, spec §4 step 8): the particles of the profile times
+    # marker layers (a [[prepare]] kind = "mark" step, docs/collapse.md §4 step 8): the particles of the profile times
     # in the x–z plane, coloured by layer parity; only where the run carries tags
     plots = [prof_png, tip_png, energy_png, contacts_png]
     markers_png = _marker_plot(plt, run_dir, an, picks, tplus, out)
@@ -279,7 +279,7 @@ def write_collapse_report(run_dir, *, case=None, measured: str = "3mm_fast", tim
         pk = json.loads(pk_path.read_text())
         spec_n = "0.395–0.404 (slow, Table 6.4)" if geo.kind == "slow" else "0.382–0.402 (fast, Table 6.10)"
         nc = pk.get("n_core")
-        L += ["## Packing (prepared by the case's [[prepare]] steps, spec §4)", "",
+        L += ["## Packing (prepared by the case's [[prepare]] steps, docs/collapse.md §4)", "",
               "| quantity | grainflow | dissertation |", "|---|---|---|",
               f"| mobile / frozen particles | {pk['n_mobile']} / {pk['n_frozen']} | packing 1: "
               f"{'28248' if geo.kind == 'slow' else '12435'} (3 mm, W = 4.5 cm; layer not stated) |",
@@ -292,7 +292,7 @@ def write_collapse_report(run_dir, *, case=None, measured: str = "3mm_fast", tim
               f"| preparation | {pk['preparation_time_s']:.4g} s simulated, {pk['preparation_steps']} steps | |",
               ""]
     if geo.kind == "fast":
-        L += ["## Scaling laws (spec §10, a = 1.7, l₀ = X₀)", "", "| law | l∞ | h∞ | note |", "|---|---|---|---|"]
+        L += ["## Scaling laws (docs/collapse.md §7, a = 1.7, l₀ = X₀)", "", "| law | l∞ | h∞ | note |", "|---|---|---|---|"]
         for p in scaling.predictions(ASPECT_RATIO, geo.x0):
             L.append(f"| {p['law']} | {_fmt(p['l_inf'], None, 'm')} | {_fmt(p['h_inf'], None, 'm')} | {p['note']} |")
         bk = scaling.implied_balmforth_constants(ASPECT_RATIO, fin["x_plus"], fin["height_above_layer"] / geo.x0)
@@ -301,7 +301,7 @@ def write_collapse_report(run_dir, *, case=None, measured: str = "3mm_fast", tim
               f"c_height = {bk['c_height']:.3g} |", "",
               "The run-out laws hold for an unbounded floor; where the front reaches the far wall the run-out is "
               "bounded by L.", ""]
-    L += ["## Analysis choices (spec §9)", ""]
+    L += ["## Analysis choices (docs/collapse.md §6)", ""]
     L += [f"- {k}: {v}" for k, v in an.choices.items()]
     L += ["", "## Sensitivity of the chosen windows and thresholds (±50 %)", "", "| quantity | low | chosen | high |",
           "|---|---|---|---|"]

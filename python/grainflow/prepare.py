@@ -1,9 +1,9 @@
 """Packing preparation: the ``[[prepare]]`` steps of a case, run before t = 0.
 
-The spec's procedure (case-column-collapse §4) as case-file actions: insert a
+The documented procedure (docs/collapse.md §4) as case-file actions: insert a
 group (random placement avoids the particles present), settle until an energy
 criterion or for a time, delete by height or region, freeze (and re-label) by
-height or region, mark horizontal layers (§4 step 8, marker packing C: a tag per
+height or region, mark horizontal layers (docs/collapse.md §4 step 8, marker packing C: a tag per
 particle, optionally the dissertation's alternate material or diameter). Walls rest at their pose of t = 0 throughout; afterwards the
 clock is set back to t = 0 and wall motion is switched on, so the gate laws of
 the run count from the end of the preparation.

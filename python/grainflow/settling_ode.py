@@ -1,6 +1,6 @@
 """Single-sphere settling from rest: terminal velocity and the acceleration phase.
 
-The oracle of spec ``case-settling.md`` §8.7 and §9.6 for the coupled settling runs: a sphere released from
+The oracle of docs/settling.md §6 and §6 for the coupled settling runs: a sphere released from
 rest in fluid at rest obeys
 
     (m_p + c_VM m_f) dv/dt = (m_p − m_f) g − F_drag(v)      (buoyancy on; m_f = ρ_f V_p)
@@ -53,11 +53,11 @@ def drag_coefficient(law: str, d_p: float, w: float, *, alpha_f: float = 1.0, rh
     w : float, m/s
         Slip magnitude |u − v_p| (≥ 0).
     alpha_f : float, -, optional (default is 1.0)
-        Void fraction at the particle; each law clamps it as spec physics §9.9.
+        Void fraction at the particle; each law clamps it as docs/theory/drag.md §5.9.
     rho_f : float, kg/m^3, optional (default is 1000.0)
     mu_f : float, Pa s, optional (default is 1e-3)
     model : {"A", "B"}, optional (default is "A")
-        VANS model type; Model B divides by the law's α_f (spec §9.1).
+        VANS model type; Model B divides by the law's α_f (docs/settling.md §6).
 
     Returns
     -------
@@ -85,7 +85,7 @@ def _net_force(d_p: float, rho_p: float, rho_f: float, g: float, buoyancy: bool)
 def terminal_velocities(law: str, d_p: float, *, rho_p: float = 2500.0, rho_f: float = 1000.0,
                         nu_f: float = 1e-6, g: float = 9.81, buoyancy: bool = True, alpha_f: float = 1.0,
                         model: str = "A") -> list[float]:
-    """All equilibria K_p(w) w = F_net, ascending [m/s] (case-settling §9.2: scan a log grid, bisect).
+    """All equilibria K_p(w) w = F_net, ascending [m/s] (docs/settling.md §6: scan a log grid, bisect).
 
     A discontinuous law (``koch_hill_printed``) may have several; its jump itself shows up as a sign change
     and is dropped when the force balance does not vanish there.
@@ -122,7 +122,7 @@ def terminal_velocities(law: str, d_p: float, *, rho_p: float = 2500.0, rho_f: f
 
 
 def terminal_velocity(law: str, d_p: float, **kw) -> float:
-    """Terminal velocity reached from rest [m/s]: the lowest equilibrium (spec §9.7 (a): start from rest)."""
+    """Terminal velocity reached from rest [m/s]: the lowest equilibrium (docs/settling.md §3 (a): start from rest)."""
     r = terminal_velocities(law, d_p, **kw)
     if not r:
         raise ValueError(f"no terminal velocity for law {law!r} at d_p = {d_p} m")
@@ -145,7 +145,7 @@ class SettlingResult:
 def settle(law: str, d_p: float, *, rho_p: float = 2500.0, rho_f: float = 1000.0, nu_f: float = 1e-6,
            g: float = 9.81, c_vm: float = 0.0, buoyancy: bool = True, fraction: float = 0.95,
            alpha_f: float = 1.0, model: str = "A", steps_per_tau: int = 2000) -> SettlingResult:
-    """Integrate the settling of a sphere from rest with classical RK4 (spec case-settling §8.7).
+    """Integrate the settling of a sphere from rest with classical RK4 (docs/settling.md §6).
 
     ``(m_p + c_VM ρ_f V_p) dv/dt = F_net − K_p(v) v``, ``dz/dt = v``, fluid at rest, no Basset force.
     The step is τ/steps_per_tau with τ = (m_p + c_VM m_f) v_s/F_net, the relaxation time at the terminal
@@ -161,7 +161,7 @@ def settle(law: str, d_p: float, *, rho_p: float = 2500.0, rho_f: float = 1000.0
         raise ValueError(f"c_vm = {c_vm} is out of range: allowed >= 0")
     mu = rho_f * nu_f
     vp = math.pi * d_p**3 / 6.0
-    m_eff = (rho_p + c_vm * rho_f) * vp  # added mass, spec physics §10.4
+    m_eff = (rho_p + c_vm * rho_f) * vp  # added mass, docs/theory/forces.md §6.5
     fnet = _net_force(d_p, rho_p, rho_f, g, buoyancy)
     v_s = terminal_velocity(law, d_p, rho_p=rho_p, rho_f=rho_f, nu_f=nu_f, g=g, buoyancy=buoyancy,
                             alpha_f=alpha_f, model=model)

@@ -1,4 +1,4 @@
-"""Valid cases: defaults filled, resolution rules, derived quantities against the spec, TOML round trip."""
+"""Valid cases: defaults filled, resolution rules, derived quantities against the reference study, TOML round trip."""
 
 import math
 import sys
@@ -68,7 +68,7 @@ def test_documented_default_values():
     c = check_case(dem_case())
     assert c.dem["gravity"] == [0.0, 0.0, -9.81]
     assert c.dem["rolling_friction"] == "epsd2"
-    assert c.dem["skin"] == pytest.approx(0.5 * 1.5e-3)  # 0.5 × min radius, spec physics §2.2
+    assert c.dem["skin"] == pytest.approx(0.5 * 1.5e-3)  # 0.5 × min radius, docs/theory/integration.md §2.3
     assert c.dem["eta_r"] == 0.3 and c.dem["max_overlap_fraction"] == 0.05
     assert c.dem["coulomb_cap"] == "spring" and c.dem["frozen_mass"] == "real"
     assert c.material_pairs[1]["rolling_friction"] == 0.0
@@ -86,7 +86,7 @@ def test_cfd_defaults_and_force_sets():
     c = check_case(cfd_case())
     assert c.cfd["dt"] == pytest.approx(50 * 1e-6)  # coupling_interval × dem.dt
     assert c.coupling["forces"] == ["drag", "pressure_gradient", "viscous", "buoyancy"]
-    assert c.coupling["void_fraction_bandwidth"] == pytest.approx(3 * 3e-3)  # 3 d_p, spec physics §5.5
+    assert c.coupling["void_fraction_bandwidth"] == pytest.approx(3 * 3e-3)  # 3 d_p, docs/theory/void_fraction.md §4.5
     assert c.cfd["boundary"]["z_lo"] == {"kind": "wall", "velocity": [0.0, 0.0, 0.0]}
     assert check_case(cfd_case(pressure="total")).coupling["forces"] == ["drag", "pressure_gradient", "viscous"]
     assert check_case(cfd_case(vans_model="B")).coupling["forces"] == ["drag", "buoyancy"]
@@ -121,7 +121,7 @@ def test_slip_fluid_faces_and_defaults():
 
 
 def test_periodic_particles_with_slip_fluid_is_refused_as_planned():
-    """Periodic y for the particles with slip y faces for the fluid (the spec's submerged slice) needs a fluid
+    """Periodic y for the particles with slip y faces for the fluid (the reference study's submerged slice) needs a fluid
     periodicity apart from the decomposition's: refused as planned by check, as the solver refuses it at run."""
     c = cfd_case(boundary={"y_lo": {"kind": "slip"}, "y_hi": {"kind": "slip"}})
     c["domain"]["periodic"] = [False, True, False]
@@ -138,9 +138,9 @@ def test_cell_size_becomes_cells():
     assert case.domain["cells"] == [5, 5, 10] and "cell_size" not in case.domain
 
 
-# --- derived quantities against the spec ----------------------------------------------------------
+# --- derived quantities against the reference study ----------------------------------------------------------
 
-# spec physics §1.8, dissertation glass (E = 2149.4 MPa, ν = 0.3, ρ = 2500): d [mm] -> (Δt_R, t_H at 0.5 m/s) [s]
+# docs/theory/integration.md §2.4, dissertation glass (E = 2149.4 MPa, ν = 0.3, ρ = 2500): d [mm] -> (Δt_R, t_H at 0.5 m/s) [s]
 SPEC_TABLE = {0.1: (2.95e-07, 1.37e-06), 0.5: (1.48e-06, 6.84e-06), 1: (2.95e-06, 1.37e-05),
               2: (5.90e-06, 2.74e-05), 3: (8.85e-06, 4.10e-05), 4: (1.18e-05, 5.47e-05),
               5: (1.48e-05, 6.84e-05), 6: (1.77e-05, 8.21e-05)}
@@ -160,15 +160,15 @@ def test_rayleigh_and_hertz_times_match_spec_table(d_mm):
 
 
 def test_rayleigh_time_of_115mm_glass():
-    # spec physics §1.8: 1.15 mm glass, E = 2319.7 MPa: Δt_R = 3.27 µs (3 significant figures)
+    # docs/theory/integration.md §2.4: 1.15 mm glass, E = 2319.7 MPa: Δt_R = 3.27 µs (3 significant figures)
     assert rayleigh_time(0.575e-3, 2500.0, 2319.7e6, 0.3) == pytest.approx(3.27e-6, rel=2e-3)
 
 
 def test_describe_lists_the_derived_rayleigh_time():
     case = check_case(dem_case())
     text = case.describe()
-    assert "Rayleigh time Δt_R = 8.85e-06 s" in text  # 3 mm glass, spec physics §1.8
-    # t_H at 1 m/s for 3 mm is 36 µs (spec physics §1.8, derived)
+    assert "Rayleigh time Δt_R = 8.85e-06 s" in text  # 3 mm glass, docs/theory/integration.md §2.4
+    # t_H at 1 m/s for 3 mm is 36 µs (docs/theory/integration.md §2.4, derived)
     t_pp = [c for c in case.derived["contacts"] if c["what"].startswith("particle-particle")][0]["hertz_time"]
     assert t_pp == pytest.approx(36e-6, rel=0.02)
     assert case.derived["dt_ratio"] == pytest.approx(1e-6 / (0.2 * 8.854e-6), rel=1e-3)
@@ -178,7 +178,7 @@ def test_describe_lists_the_derived_rayleigh_time():
 
 
 def test_vcell_over_vp_of_the_settling_mesh():
-    # case-settling §3.1: l_cell = (V_ratio π/6)^(1/3) d_p; for V_cell/V_p = 3 with d = 3 mm.
+    # docs/settling.md §2: l_cell = (V_ratio π/6)^(1/3) d_p; for V_cell/V_p = 3 with d = 3 mm.
     d = 3e-3
     l_cell = (3 * math.pi / 6) ** (1 / 3) * d
     n = 10

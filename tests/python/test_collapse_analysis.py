@@ -1,7 +1,7 @@
 """Column-collapse analysis (grainflow.analysis.collapse) on synthetic particle sets with known answers.
 
 Each test builds particles or signals whose slope, front, speed, energy or contact count is known
-exactly and checks the spec §9 procedure recovers it; the tolerance is stated where it is not exact.
+exactly and checks the docs/collapse.md §6 procedure recovers it; the tolerance is stated where it is not exact.
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ def _wedge(theta_deg: float, *, h_left: float, length: float, width: float, rng=
 
 @pytest.mark.parametrize("theta", [15.0, 21.4, 30.0])
 def test_fast_slope_angle_of_a_wedge(theta):
-    # A wedge of known slope: the spec's window [2 d, x50] on h(x) from particles must give the angle
+    # A wedge of known slope: the reference study's window [2 d, x50] on h(x) from particles must give the angle
     # within 0.5 deg (the staircase error of one diameter over a window of ~40 diameters is ~0.2 deg).
     length, width = 0.25, 5 * D
     x, r, fixed = _wedge(theta, h_left=0.10, length=length, width=width, rng=np.random.default_rng(1))
@@ -208,7 +208,7 @@ def test_moving_gate_contact_follows_the_motion_law():
 
 
 def test_fast_gate_law_matches_the_spec_numbers():
-    # spec §5.2: v(0.087) = 0.802 m/s, z(0.087) = 5.35 cm; the foot clears H0 = 10.54 cm at ~0.152 s.
+    # docs/collapse.md §5: v(0.087) = 0.802 m/s, z(0.087) = 5.35 cm; the foot clears H0 = 10.54 cm at ~0.152 s.
     c0, c1, c2 = FAST_GATE["coefficients"]
     assert c0 + c1 * 0.087 + c2 * 0.087**2 == pytest.approx(0.802, abs=5e-4)
     assert float(gate_position(0.087)) == pytest.approx(0.0535, abs=5e-5)
@@ -236,7 +236,7 @@ def test_durations_and_events_from_energy_series():
 
 
 def test_free_fall_time():
-    assert C.free_fall_time(0.1054) == pytest.approx(0.1037, abs=5e-5)  # spec §9.1
+    assert C.free_fall_time(0.1054) == pytest.approx(0.1037, abs=5e-5)  # docs/collapse.md §6.1
     with pytest.raises(ValueError):
         C.free_fall_time(0.0)
 

@@ -1,6 +1,6 @@
-"""The shipped collapse cases: they load, and their parameters are the spec's (case-column-collapse §4-§8).
+"""The shipped collapse cases: they load, and their parameters are the documented (docs/collapse.md §4, §3).
 
-The expected values are typed here from the spec, independently of the script that wrote the case
+The expected values are typed here from the reference study, independently of the script that wrote the case
 files, so a wrong number in a case file fails.
 """
 
@@ -20,8 +20,8 @@ from grainflow.analysis.collapse_setup import gate_pieces  # noqa: E402
 from grainflow.case import load_case, read_particle_file  # noqa: E402
 
 # name: (d_p [m], E [Pa], e, mu_s, mu_s,w, mu_r, dt [s], X0 [m], W [m], gate: "fast" or speed [m/s], column count)
-# spec §3 (Table 5.3), §6.1 ("fast dry, final"; slow baseline; 1.15 mm = Table 5.3 1-1.3 mm with the same
-# mu_s,w / mu_r changes), §8 (dt), §6.2/§6.3 (X0, W), §5 (gate laws), Tables 6.4/6.10 packing 1 (counts).
+# docs/collapse.md §3 (Table 5.3), §6.1 ("fast dry, final"; slow baseline; 1.15 mm = Table 5.3 1-1.3 mm with the same
+# mu_s,w / mu_r changes), docs/collapse.md §3 (dt), docs/collapse.md §2/docs/collapse.md §2 (X0, W), docs/collapse.md §5 (gate laws), Tables 6.4/6.10 packing 1 (counts).
 EXPECTED = {
     "collapse_fast_3mm": (0.003, 2149.4e6, 0.98, 0.48, 0.5, 0.007, 1e-6, 0.062, 0.045, "fast", 12435),
     "collapse_fast_1p15mm": (0.00115, 2319.7e6, 0.84, 0.42, 0.5, 0.007, 5e-7, 0.062, 0.01, "fast", 49447),
@@ -30,7 +30,7 @@ EXPECTED = {
     "collapse_fast_3mm_small": (0.003, 2149.4e6, 0.98, 0.48, 0.5, 0.007, 1e-6, 0.031, 0.009, "fast", None),
     "collapse_fast_3mm_thin": (0.003, 2149.4e6, 0.98, 0.48, 0.5, 0.007, 1e-6, 0.062, 0.009, "fast", None),
 }
-# Simulated time after the gate start [s]: 1.0 s for the full fast cases (spec §6.3 choice), 120 s slow (§5.1);
+# Simulated time after the gate start [s]: 1.0 s for the full fast cases (docs/collapse.md §2 choice), 120 s slow (§5.1);
 # the small and thin variants stop after the deposit is at rest.
 RUN_AFTER_GATE = {"collapse_fast_3mm_small": 0.6, "collapse_fast_3mm_thin": 0.8}
 CASES = sorted(p.parent.name for p in (ROOT / "cases").glob("collapse_*/case.toml"))
@@ -64,7 +64,7 @@ def test_collapse_case_loads_and_has_the_spec_parameters(name):
     pieces = gate["motion"]["pieces"]
     t_gate = pieces[0]["t0"]
     if gate_kind == "fast":
-        # Eq. 6.9 with t_s = 0.087 s, shifted to the gate start (spec §5.2, errata 3).
+        # Eq. 6.9 with t_s = 0.087 s, shifted to the gate start (docs/collapse.md §5, errata 3).
         want = gate_pieces(t_gate)
         assert len(pieces) == 2 and pieces[1]["t1"] == math.inf
         for p, w in zip(pieces, want):
@@ -74,7 +74,7 @@ def test_collapse_case_loads_and_has_the_spec_parameters(name):
         assert pieces[1]["t0"] - t_gate == pytest.approx(0.087)
         assert case["simulation"]["end_time"] == pytest.approx(t_gate + RUN_AFTER_GATE.get(name, 1.0))
     else:
-        assert len(pieces) == 1 and pieces[0]["coefficients"] == [gate_kind]  # constant 0.7 mm/s (spec §5.1)
+        assert len(pieces) == 1 and pieces[0]["coefficients"] == [gate_kind]  # constant 0.7 mm/s (docs/collapse.md §5)
         assert case["simulation"]["end_time"] == pytest.approx(t_gate + 120.0)
     if case["prepare"]:
         _check_procedure(name, case, gate)
@@ -91,15 +91,15 @@ def test_collapse_case_loads_and_has_the_spec_parameters(name):
 
 
 def _check_procedure(name, case, gate):
-    """The packing steps against spec §4, typed from the spec."""
+    """The packing steps against docs/collapse.md §4, typed from the reference study."""
     from grainflow.analysis.collapse import read_stl_triangles
 
     d, *_, x0, W, gate_kind, _count = EXPECTED[name]
     dom = case["domain"]
-    assert dom["hi"][2] == pytest.approx(0.25)  # §4 step 1: 25 cm, a removing boundary
+    assert dom["hi"][2] == pytest.approx(0.25)  # docs/collapse.md §4 step 1: 25 cm, a removing boundary
     assert dom["remove_outside"] == ["z_hi"]
     assert not any(w["name"] == "top" for w in case["walls"])
-    # §4 step 3: a planar two-triangle mesh at X0, lower edge 1 d above the floor, up to the top.
+    # docs/collapse.md §4 step 3: a planar two-triangle mesh at X0, lower edge 1 d above the floor, up to the top.
     assert gate["kind"] == "mesh"
     tri = read_stl_triangles(gate["file"])
     assert tri.shape == (2, 3, 3)
@@ -115,26 +115,26 @@ def _check_procedure(name, case, gate):
     groups = {g["name"]: g for g in case["insert"]}
     assert all(g["stage"] == "prepare" and g["material"] == "glass" and g["radius"] == pytest.approx(d / 2)
                for g in groups.values())
-    # §4 step 2: the layer covers the whole floor (two groups split at the gate), is cut at centre height
+    # docs/collapse.md §4 step 2: the layer covers the whole floor (two groups split at the gate), is cut at centre height
     # 1.0 d, and what remains is frozen and re-labelled.
     lay = [groups[steps[0]["group"]], groups[steps[1]["group"]]]
     assert {tuple(g["region"]["lo"][:2]) for g in lay} == {(0.0, 0.0), (x0, 0.0)}
     assert max(g["region"]["hi"][0] for g in lay) == pytest.approx(0.25)
     assert steps[3]["above"] == pytest.approx(d)
     assert steps[4]["material"] == "glass_layer" and steps[4]["below"] >= d
-    # §4 steps 4-5: two fillings of 0 < x < X0 above the layer, solid fraction <= 0.3 each.
+    # docs/collapse.md §4 steps 4-5: two fillings of 0 < x < X0 above the layer, solid fraction <= 0.3 each.
     for k in (5, 7):
         g = groups[steps[k]["group"]]
         lo, hi = np.asarray(g["region"]["lo"]), np.asarray(g["region"]["hi"])
         assert lo[0] == 0.0 and hi[0] == pytest.approx(x0) and lo[2] >= 1.5 * d - 1e-12
         assert g["count"] * math.pi * d**3 / 6 / np.prod(hi - lo) <= 0.3
-    # §4 step 6: trim at H0 = 1.7 X0 above the layer (fast; layer top at the cut height 1.0 d) or 15.8 cm from
-    # the floor (slow); §4 steps 4 and 7: every settling until E_kin < 1e-8 J.
+    # docs/collapse.md §4 step 6: trim at H0 = 1.7 X0 above the layer (fast; layer top at the cut height 1.0 d) or 15.8 cm from
+    # the floor (slow); docs/collapse.md §4 steps 4 and 7: every settling until E_kin < 1e-8 J.
     want = d + 1.7 * x0 if gate_kind == "fast" else 0.158
     assert steps[9]["above"] == pytest.approx(want)
     for k in (2, 6, 8, 10):
         assert steps[k]["until_ke"] == 1e-8
-    # §4 step 8: marker layers of 2 cm from the layer cut, tags only (the packing itself is not changed).
+    # docs/collapse.md §4 step 8: marker layers of 2 cm from the layer cut, tags only (the packing itself is not changed).
     assert steps[11]["layer_thickness"] == 0.02 and steps[11]["z0"] == pytest.approx(d)
     assert "alternate_material" not in steps[11] and "alternate_diameter_increase" not in steps[11]
 
@@ -150,7 +150,7 @@ def test_fixed_layer_file_is_a_rough_non_overlapping_layer(name):
     data = read_particle_file(ROOT / "cases" / name / "fixed_layer.csv", "csv")
     x, r = data["position"], data["radius"]
     assert np.allclose(r, d / 2)
-    # Centres between z = r and z = d (the spec's cut at centre height 1.0 d, §4 step 2), inside the floor.
+    # Centres between z = r and z = d (the documented cut at centre height 1.0 d, docs/collapse.md §4 step 2), inside the floor.
     assert x[:, 2].min() >= d / 2 - 1e-12 and x[:, 2].max() <= d + 1e-12
     assert x[:, 0].min() >= d / 2 - 1e-12 and x[:, 0].max() <= L - d / 2 + 1e-12
     assert x[:, 1].min() >= 0 and x[:, 1].max() < W

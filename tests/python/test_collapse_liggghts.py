@@ -126,7 +126,7 @@ def criteria(gf: list[dict], lig_stats: dict, d_p: float) -> dict:
     * run-out: |mean_gf - mean_lig| <= d_p (the tip is a particle centre, so one d_p is its resolution), the
       run-out of one run being its median tip over the last 50 ms of the run ("runout_late"; at rest it is the
       tip of the last frame).
-    * slopes (top and foot, spec §9.3): |mean_gf - mean_lig| <= 1 degree.
+    * slopes (top and foot, docs/collapse.md §6.3): |mean_gf - mean_lig| <= 1 degree.
     """
     ke = np.array([r["ke_translational"] for r in gf])
     ke_gf = ke.mean(axis=0)

@@ -2,7 +2,7 @@
 
 Default tier: the small case with the gate started early and a 0.1 s end time (about 15 s); it
 checks the report files, that the analysis finds the frozen layer exactly where the case file put
-it, and that the kinetic energies computed from the particle frames (I = 2/5 m r², spec §9.9) equal
+it, and that the kinetic energies computed from the particle frames (I = 2/5 m r², docs/collapse.md §6.9) equal
 the engine's time series, and that the contacts counted from positions equal the engine's count. Slow tier: the whole small case (about 2 minutes) with loose physical
 bounds on the deposit.
 """

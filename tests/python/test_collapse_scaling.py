@@ -1,4 +1,4 @@
-"""Literature scaling laws of the planar collapse (grainflow.analysis.scaling) against spec §10."""
+"""Literature scaling laws of the planar collapse (grainflow.analysis.scaling) against docs/collapse.md §7."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from grainflow.analysis import scaling  # noqa: E402
 
 
 def test_table_6_1_reproduces_the_spec_derived_predictions():
-    # spec §10 / validation-data §6.7, a = 1.7, l0 = 6.2 cm: Lajeunesse 16.7 / 7.4 cm, Lube 18.8 / 7.7-8.4 cm
+    # docs/collapse.md §7 / docs/collapse.md §7, a = 1.7, l0 = 6.2 cm: Lajeunesse 16.7 / 7.4 cm, Lube 18.8 / 7.7-8.4 cm
     # (printed to 0.1 cm, hence the 0.05 cm tolerance).
     la = scaling.lajeunesse_2005(1.7)
     assert 6.2 * (1 + la["runout"]) == pytest.approx(16.7, abs=0.05)

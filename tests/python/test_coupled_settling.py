@@ -1,11 +1,11 @@
 """Coupled CFD-DEM from a case file: one 3 mm glass sphere settling in water (cases/settling_3mm, spec
-case-settling.md §11 test 3, physical configuration with buoyancy).
+docs/settling.md §7 test 3, physical configuration with buoyancy).
 
 Reference: the isolated-sphere terminal velocity of the case's drag law (Di Felice) at α_f = 1 in fluid at rest,
-solved independently by grainflow.settling_ode (bisection on K_p(w) w = (ρ_p − ρ_f) V_p g; spec §9.2 table H1:
+solved independently by grainflow.settling_ode (bisection on K_p(w) w = (ρ_p − ρ_f) V_p g; docs/settling.md §6 table H1:
 0.3079 m/s).
 
-Tolerance of the terminal velocity, 2 % (tighter than the spec's 5 % target, which covers all IPs and void-fraction
+Tolerance of the terminal velocity, 2 % (tighter than the reference study's 5 % target, which covers all IPs and void-fraction
 models):
 * box wall effect: an unresolved model (cells of 2 d_p) does not resolve the sphere's boundary layer, so the walls
   act only through the return flow of the displaced volume, V_p v_s / A_box = 3e-6 m/s (1e-5 of v_s), and through
@@ -13,7 +13,7 @@ models):
 * coupling: the sphere's own disturbance of the fluid in its host cells (self-induced velocity u ≈ 0.3 % of v_s
   at V_cell/V_p = 15) and α_f ≈ 0.99 interpolated at the particle, which raises the Di Felice drag by
   α_f^(1−χ) ≈ 3 %; the two partly cancel (measured: −0.8 %).
-A missing buoyancy (spec §1) would give the H2 value 0.4083 m/s, +33 %, and fail here.
+A missing buoyancy (docs/settling-legacy.md §1) would give the H2 value 0.4083 m/s, +33 %, and fail here.
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ from grainflow.settling_ode import settle, terminal_velocity
 ROOT = Path(__file__).resolve().parents[2]
 CASE = ROOT / "cases" / "settling_3mm" / "case.toml"
 D_P, RHO_P, RHO_F, G = 3e-3, 2500.0, 1000.0, 9.81
-Z_STOP = 0.03  # [m] end of the measuring window: 5 d_p, at least 3 cm above the floor (spec §7)
+Z_STOP = 0.03  # [m] end of the measuring window: 5 d_p, at least 3 cm above the floor (docs/settling.md §5)
 
 
 def _record(sim, t_end: float) -> np.ndarray:
@@ -60,17 +60,17 @@ def trace(tmp_path_factory):
 def test_sphere_reaches_isolated_terminal_velocity(trace):
     z0, r = trace
     assert r[-1, 1] < Z_STOP, "the case's end_time is too short to reach the end of the measuring window"
-    # Window (spec §7): the last 40 % of the fall, ending Z_STOP above the floor.
+    # Window (docs/settling.md §5): the last 40 % of the fall, ending Z_STOP above the floor.
     z_hi = Z_STOP + 0.4 * (z0 - Z_STOP)
     w = (r[:, 1] <= z_hi) & (r[:, 1] >= Z_STOP)
     assert w.sum() > 100
     v = -r[w, 2]
     v_s = v.mean()
     first, second = np.array_split(v, 2)
-    # Terminal (spec §7): |v| changes by less than 0.5 % across the window.
+    # Terminal (docs/settling.md §5): |v| changes by less than 0.5 % across the window.
     assert abs(second.mean() - first.mean()) < 0.005 * v_s
     v_ref = terminal_velocity("di_felice", D_P, rho_p=RHO_P, rho_f=RHO_F, nu_f=1e-6, g=G, buoyancy=True)
-    assert v_ref == pytest.approx(0.3079, abs=5e-5)  # spec §9.2 H1 table
+    assert v_ref == pytest.approx(0.3079, abs=5e-5)  # docs/settling.md §6 H1 table
     err = v_s / v_ref - 1.0
     print(f"settling_3mm: v_s = {v_s:.5f} m/s, isolated Di Felice {v_ref:.5f} m/s, error {100 * err:+.2f} %")
     assert abs(err) < 0.02
@@ -126,7 +126,7 @@ def _virtual_mass_case(folder):
 
 
 def test_acceleration_distance_with_virtual_mass(trace, tmp_path):
-    """Transient with virtual mass (issue 6; spec §10.4, case-settling §11 test 4): the same case with
+    """Transient with virtual mass (issue 6; docs/settling-legacy.md §6, docs/settling.md §7 test 4): the same case with
     "virtual_mass" in the force list (c_VM = 0.5: the DEM integrates with m_p + c_VM ρ_f V_p, the coupler adds the
     explicit c_VM ρ_f V_p Du/Dt) reaches 95 % of v_s at the distance of the ODE with c_vm = 0.5 within 5 %.
 

@@ -1,4 +1,4 @@
-"""Marker layers (``[[prepare]] kind = "mark"``, spec case-column-collapse §4 step 8, packing C) and particle tags.
+"""Marker layers (``[[prepare]] kind = "mark"``, docs/collapse.md §4 step 8, packing C) and particle tags.
 
 A small lattice column (5 × 2 × 12 spheres of 3 mm in contact) is marked in layers of 2 d: every particle gets
 the tag 1 + floor((z − z0)/h) of its layer; with ``alternate_material`` the even layers take the marker

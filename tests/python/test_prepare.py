@@ -1,4 +1,4 @@
-"""Packing preparation (``[[prepare]]``, spec case-column-collapse §4) and the porosity measure.
+"""Packing preparation (``[[prepare]]``, docs/collapse.md §4) and the porosity measure.
 
 Default tier: the porosity of lattices against the exact 1 − π/6, random placement against periodic images,
 and one run of ``tests/cases/prepared_column.toml`` (a tiny column built by the whole procedure: layer, cut,

@@ -1,5 +1,5 @@
 """Single-sphere settling ODE (grainflow.settling_ode) against Stokes' analytic solution and the tables of
-spec case-settling.md §9.2 (terminal velocities) and §9.6 (acceleration phase)."""
+docs/settling.md §6 (terminal velocities) and §9.6 (acceleration phase)."""
 
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ def half_last_digit(s: str) -> float:
     return 0.5 * 10.0 ** (-dec) * (10.0 ** int(exp) if exp else 1.0)
 
 
-# case-settling.md §9.2 H1 (buoyancy included); koch_hill_printed: the lowest root (from rest).
+# docs/settling.md §6 H1 (buoyancy included); koch_hill_printed: the lowest root (from rest).
 H1 = {
     "schiller_naumann": ("0.007294", "0.07344", "0.1459", "0.2674", "0.3657", "0.4223", "0.4722", "0.5172"),
     "di_felice": ("0.006922", "0.06822", "0.1341", "0.2323", "0.3079", "0.3713", "0.4268", "0.4767"),
@@ -41,7 +41,7 @@ def test_terminal_velocity_table_h1(law):
 
 
 def test_koch_hill_printed_two_roots():
-    # 1 mm, H1: 0.03054 and 0.1238 (case-settling §9.2), the Re = 40 jump between them is not a root.
+    # 1 mm, H1: 0.03054 and 0.1238 (docs/settling.md §6), the Re = 40 jump between them is not a root.
     r = so.terminal_velocities("koch_hill_printed", 1e-3)
     assert len(r) == 2
     assert abs(r[0] - 0.03054) <= half_last_digit("0.03054")
@@ -67,7 +67,7 @@ def test_stokes_exponential_approach(c_vm):
         assert v == pytest.approx(v_s * (1 - math.exp(-t / tau)), abs=1e-10 * v_s)
 
 
-# case-settling.md §9.6, SN-ODE columns: v_s, t(0.95 v_s) [s], z(0.95 v_s) [m], same with c_VM = 0.5 [m].
+# docs/settling.md §6, SN-ODE columns: v_s, t(0.95 v_s) [s], z(0.95 v_s) [m], same with c_VM = 0.5 [m].
 SN_ODE = {
     0.1: ("0.007294", "0.00353", "1.75e-05", "2.09e-05"),
     0.5: ("0.07344", "0.0287", "0.00139", "0.00167"),
@@ -82,9 +82,9 @@ SN_ODE = {
 
 @pytest.mark.parametrize("d_mm", sorted(SN_ODE))
 def test_sn_ode_acceleration_table(d_mm):
-    """v_s to the printed digits. t and z (derived values of the spec) to one unit of the last digit: ours
+    """v_s to the printed digits. t and z (derived values of the reference study) to one unit of the last digit: ours
     are step-converged (test_step_convergence) and lie within half a unit except z at 1 mm (0.0051145 vs
-    0.00512) and z(c_VM = 0.5) at 5 mm (0.052948 vs 0.0530), 1.05 half-units off, as if the spec's crossing
+    0.00512) and z(c_VM = 0.5) at 5 mm (0.052948 vs 0.0530), 1.05 half-units off, as if the reference study's crossing
     was taken one ~1e-4 s step late; both are 0.1 % differences, 50× inside the issue's 5 % gate."""
     v_s, t95, z95, z95_vm = SN_ODE[d_mm]
     r0 = so.settle("schiller_naumann", d_mm * 1e-3)
@@ -93,7 +93,7 @@ def test_sn_ode_acceleration_table(d_mm):
     assert abs(r0.t_frac - float(t95)) <= 2 * half_last_digit(t95), (d_mm, r0.t_frac)
     assert abs(r0.z_frac - float(z95)) <= 2 * half_last_digit(z95), (d_mm, r0.z_frac)
     assert abs(r5.z_frac - float(z95_vm)) <= 2 * half_last_digit(z95_vm), (d_mm, r5.z_frac)
-    assert r5.v_s == r0.v_s  # added mass does not change the terminal velocity (spec physics §10.4)
+    assert r5.v_s == r0.v_s  # added mass does not change the terminal velocity (docs/theory/forces.md §6.5)
 
 
 def test_step_convergence():

@@ -25,7 +25,7 @@ def test_one_run_table_and_plot(tmp_path):
     rows = _rows(res["csv"])
     assert len(rows) == 1 and tuple(rows[0]) == COLUMNS
     r = rows[0]
-    assert float(r["v_ref"]) == pytest.approx(0.3657, abs=5e-5)  # spec case-settling §9.2 H1, SN
+    assert float(r["v_ref"]) == pytest.approx(0.3657, abs=5e-5)  # docs/settling.md §6 H1, SN
     assert r["terminal"] == "True"
     assert abs(float(r["rel_err"])) < 0.02
     assert float(r["alpha_p"]) > 0.98  # V_cell/V_p = 30: α_f at the particle about 1 − 1/30 spread over 4 cells
@@ -34,7 +34,7 @@ def test_one_run_table_and_plot(tmp_path):
 
 
 def test_reference_formulas_against_spec_table():
-    """spec case-settling §9.1 (independently derived table, 4 digits) and §11 test 7."""
+    """docs/settling.md §6 (independently derived table, 4 digits) and §11 test 7."""
     from grainflow.validate import references as R
 
     table = {0.5e-3: (0.2044, 0.0720, 0.1081, 0.0681, 0.0695, 0.0690),
@@ -45,7 +45,7 @@ def test_reference_formulas_against_spec_table():
     for d, vals in table.items():
         for f, v in zip(fs, vals):
             assert f(d) == pytest.approx(v, rel=6e-4, abs=5e-5), (f.__name__, d)
-    assert R.zanke_printed(2.79e-3) * 2.79e-3 / 1e-6 == pytest.approx(1005, abs=1)  # §11 test 7
+    assert R.zanke_printed(2.79e-3) * 2.79e-3 / 1e-6 == pytest.approx(1005, abs=1)  # docs/settling.md §7 test 7
 
 
 def test_gated_configuration_small_sphere(tmp_path):

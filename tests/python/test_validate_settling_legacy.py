@@ -1,8 +1,8 @@
 """``grainflow validate settling --legacy``: the dissertation's Tables 5.4/5.5 in the legacy configuration
-(no buoyancy, divided void fraction, trilinear interpolation, CFDEMcoupling drag forms; spec case-settling §5, §6, §10).
+(no buoyancy, divided void fraction, trilinear interpolation, CFDEMcoupling drag forms; docs/settling.md §3, §4, docs/settling-legacy.md §6).
 
 Fast: the matrix construction, the CLI listing, the table and the trend criteria (checked against the dissertation's
-own printed numbers, which satisfy the §10 interpretation by construction of that interpretation, and against a
+own printed numbers, which satisfy the docs/settling-legacy.md §6 interpretation by construction of that interpretation, and against a
 perturbed copy, which must fail), and one cheap legacy run (3 mm, V_cell/V_p = 30, origin: ~5 s) whose terminal
 drag must equal the full weight (the no-buoyancy state). Slow: the whole default legacy matrix and its trends.
 """
@@ -77,8 +77,8 @@ def _printed_rows(model="B"):
 
 
 def test_trends_on_the_printed_tables():
-    """The §10 trend criteria applied to the dissertation's own numbers: every trend holds except three that the
-    spec flags — 6 mm Gidaspow's drag 2 % below the weight (not terminal, §10 / erratum 9), the 0.1 mm ordering
+    """The docs/settling-legacy.md §6 trend criteria applied to the dissertation's own numbers: every trend holds except three that the
+    spec flags — 6 mm Gidaspow's drag 2 % below the weight (not terminal, docs/settling-legacy.md §6 / erratum 9), the 0.1 mm ordering
     (printed Gidaspow = Koch–Hill = 0.0123 m/s; the laws give Gidaspow < Koch–Hill there) and "Table 5.5 vs law"
     through Table 5.4's value of the shared configuration (3 mm, ratio 3, origin: 0.3041 = +2.4 % of the law,
     outside 2 %; Table 5.5 prints 0.298 = +0.4 % for the same configuration)."""
@@ -115,13 +115,13 @@ def test_table_sets_grainflow_beside_printed():
 def test_one_legacy_run_drag_equals_weight(tmp_path):
     """3 mm, V_cell/V_p = 30, origin, Koch–Hill (CFDEM), Model B, no buoyancy, divided. Terminal fluid force =
     ρ_p V_p g within 0.5 % (no buoyancy: the full weight; with buoyancy it would be 40 % less; the 0.5 % is the
-    terminal criterion of spec §7). v_s within 3 % of the H2 law 0.2969 m/s (spec §10: the dissertation's origin
+    terminal criterion of docs/settling.md §5). v_s within 3 % of the H2 law 0.2969 m/s (docs/settling-legacy.md §6: the dissertation's origin
     entries lie within 2.4 % at 3 mm; here measured −0.2 %, see docs/settling-legacy.md)."""
     res = run_matrix([SettlingRun(3e-3, 30.0, "corner", "koch_hill_cfdem", "B", "divided", buoyancy=False)],
                      tmp_path, log=lambda s: None)
     r = res["rows"][0]
     assert r["buoyancy"] is False and r["terminal"], r
-    assert r["v_ref"] == pytest.approx(0.2969, abs=5e-5)  # spec case-settling §9.2 H2, KH CFDEM
+    assert r["v_ref"] == pytest.approx(0.2969, abs=5e-5)  # docs/settling.md §6 H2, KH CFDEM
     w = RHO_P * math.pi / 6.0 * 27e-9 * G
     assert r["f_z"] == pytest.approx(w, rel=0.005), r
     assert abs(r["rel_err"]) < 0.03, r
@@ -134,9 +134,9 @@ def legacy_rows(tmp_path_factory):
     return run_matrix(legacy_matrix(), tmp_path_factory.mktemp("legacy"), log=lambda s: None)["rows"]
 
 
-#: Trends of spec §10 that grainflow reproduces (measured 2026-12-15, docs/settling-legacy.md), and those it does
+#: Trends of docs/settling-legacy.md §6 that grainflow reproduces (measured 2026-12-15, docs/settling-legacy.md), and those it does
 #: not, because grainflow's drag law sees the α_f that the divided model deposits (0.941 interpolated at the
-#: origin, V_cell/V_p = 3) and the dissertation's runs evidently did not (spec §10 "open question").
+#: origin, V_cell/V_p = 3) and the dissertation's runs evidently did not (docs/settling-legacy.md §6 "open question").
 REPRODUCED = ("smoothed near law", "centre higher at ratio 3 (1 mm)", "centre higher at ratio 3 (3 mm)",
               "centre excess decreases with ratio (1 mm)", "centre excess decreases with ratio (3 mm)",
               "model ordering (1 mm)", "model ordering (3 mm)", "drag = weight")
@@ -148,7 +148,7 @@ def test_legacy_matrix_trends(legacy_rows):
     """Criteria and tolerances: grainflow.validate.settling_legacy.legacy_trends. Every run terminal; the trends
     of REPRODUCED hold; and every v_s is explained by the law at the α_f and u_z the drag law saw (within 1 %:
     window means stand in for the fluctuating values; measured ≤ 0.75 %, the centre at ratio 3) — that is the
-    answer grainflow gives to spec §10's open question."""
+    answer grainflow gives to docs/settling-legacy.md §6's open question."""
     from grainflow.validate.settling_legacy import _explained
 
     for r in legacy_rows:

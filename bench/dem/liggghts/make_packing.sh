@@ -4,7 +4,7 @@
 #      (y periodic) column with walls at x = 0, x = 93 mm and a floor at z = 0 (packing.py).
 #   2. Pour/settle with e = 0.5 (faster dissipation), dt = 1.5e-6 s (0.17 Rayleigh time) until E_kin < 1e-6 J.
 #   3. Relax with the benchmark model (e = 0.98, dt = 1e-6 s) until E_kin (translational + rotational) < 1e-8 J
-#      (the spec's settling criterion, case-column-collapse.md §4 step 4) or 0.3 s.
+#      (the documented settling criterion, docs/collapse.md §4 step 4) or 0.3 s.
 # Run time: about 30-40 min on one core. Usage: bench/dem/liggghts/make_packing.sh [workdir]
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"

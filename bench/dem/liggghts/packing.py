@@ -15,8 +15,8 @@ import random
 import sys
 
 # Geometry of the benchmark column (documented in bench/README.md and the JSON written by dump2csv):
-# the slow column-collapse sample footprint (case-column-collapse.md §6.2: X0 = 9.3 cm between the left
-# wall and the gate) with a periodic slice of W = 3.0 cm = 10 d_p (the DIN 18130-1 rationale of §4),
+# the slow column-collapse sample footprint (docs/collapse.md §2: X0 = 9.3 cm between the left
+# wall and the gate) with a periodic slice of W = 3.0 cm = 10 d_p (the DIN 18130-1 rationale of docs/collapse.md §4),
 # which holds ~18.5k spheres of 3 mm at the case's height of ~15.8 cm.
 LX = 0.093          # m, walls x = 0 and x = LX
 LY = 0.030          # m, periodic in y

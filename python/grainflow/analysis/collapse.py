@@ -1,11 +1,11 @@
-"""Column-collapse analysis: the procedures of spec case-column-collapse §9 on particle data.
+"""Column-collapse analysis: the procedures of docs/collapse.md §6 on particle data.
 
 Every function works on plain arrays (positions, radii, times) so that it can be tested on
 synthetic particle sets with known answers, and is applied identically to grainflow output and
-to any other code's output. Where the spec says "choose and document", the choice is stated in
+to any other code's output. Where the reference study says "choose and document", the choice is stated in
 the docstring and in docs/collapse.md. SI units throughout; angles in degrees.
 
-Sections (spec §9): 9.1 time scales; 9.2 surface profile h(x); 9.3 slope angles; 9.4 final height;
+Sections (docs/collapse.md §6): 9.1 time scales; 9.2 surface profile h(x); 9.3 slope angles; 9.4 final height;
 9.5 tip position; 9.6 phases and tip velocity; 9.7 durations; 9.9 kinetic energy; 9.10 contacts.
 """
 
@@ -47,7 +47,7 @@ __all__ = [
     "slip_joint_angle",
 ]
 
-#: Gravitational acceleration [m/s²] of the dissertation's t_c values (spec §9.1).
+#: Gravitational acceleration [m/s²] of the dissertation's t_c values (docs/collapse.md §6.1).
 G = 9.81
 
 
@@ -66,16 +66,16 @@ def free_fall_time(h0: float, g: float = G) -> float:
     -------
     float, s
         ``t_c = √(H₀/g)``. Eq. 6.5 prints √(X₀/g); the dissertation's values use √(H₀/g)
-        (spec §9.1, errata 4).
+        (docs/collapse.md §6.1, errata 4).
 
     Examples
     --------
-    >>> round(free_fall_time(0.1054), 4)  # dry fast case, spec §9.1
+    >>> round(free_fall_time(0.1054), 4)  # dry fast case, docs/collapse.md §6.1
     0.1037
     """
     if not h0 > 0:
         raise ValueError(f"h0 = {h0!r}: the column height must be > 0 [m]")
-    return math.sqrt(h0 / g)  # t_c = sqrt(H0/g), spec §9.1
+    return math.sqrt(h0 / g)  # t_c = sqrt(H0/g), docs/collapse.md §6.1
 
 
 # --- neighbour pairs ---------------------------------------------------------------------------
@@ -179,7 +179,7 @@ def surface_profile(x: np.ndarray, radius: np.ndarray, *, d_p: float, length: fl
                     min_neighbours: int = 3, neighbour_distance: float | None = None,
                     bin_width: float | None = None, strip_width: float | None = None,
                     periodic_y: bool = True) -> dict:
-    """Deposit surface h(x) from particle positions (spec §9.2).
+    """Deposit surface h(x) from particle positions (docs/collapse.md §6.2).
 
     Parameters
     ----------
@@ -211,7 +211,7 @@ def surface_profile(x: np.ndarray, radius: np.ndarray, *, d_p: float, length: fl
     Notes
     -----
     In each (x-bin, y-strip) cell h = max(z_p + r_p); h(x) is the median over strips (the periodic
-    slice has no front wall to look at, spec §9.2 step 4).
+    slice has no front wall to look at, docs/collapse.md §6.2 step 4).
     """
     x = np.asarray(x, float).reshape(-1, 3)
     r = np.asarray(radius, float).reshape(-1)
@@ -230,7 +230,7 @@ def surface_profile(x: np.ndarray, radius: np.ndarray, *, d_p: float, length: fl
 
 
 def fixed_layer_top(z: np.ndarray, radius: np.ndarray) -> float:
-    """Top of the fixed layer z_L = mean(z_p + r_p) over its particles [m] (spec §9.2 step 5)."""
+    """Top of the fixed layer z_L = mean(z_p + r_p) over its particles [m] (docs/collapse.md §6.2 step 5)."""
     z = np.asarray(z, float)
     if z.size == 0:
         return 0.0
@@ -273,7 +273,7 @@ def _value_at(xc, h, x):
 
 
 def fast_slope_angle(xc: np.ndarray, h: np.ndarray, *, d_p: float, z_L: float, fraction: float = 0.5) -> dict:
-    """Single "slope angle top" of a fast-collapse deposit (spec §9.3, fast cases).
+    """Single "slope angle top" of a fast-collapse deposit (docs/collapse.md §6.3, fast cases).
 
     Fit over x ∈ [2 d_p, x₅₀], x₅₀ = the first x > 2 d_p at which h drops below
     z_L + fraction (h(2 d_p) − z_L).
@@ -285,7 +285,7 @@ def fast_slope_angle(xc: np.ndarray, h: np.ndarray, *, d_p: float, z_L: float, f
     d_p : float, m
     z_L : float, m
         Top of the fixed layer.
-    fraction : float, optional (default is 0.5, the spec's x₅₀)
+    fraction : float, optional (default is 0.5, the reference study's x₅₀)
         Height fraction that ends the window (the report varies it by ±50 %).
 
     Returns
@@ -304,14 +304,14 @@ def fast_slope_angle(xc: np.ndarray, h: np.ndarray, *, d_p: float, z_L: float, f
 
 
 def deposit_toe(xc: np.ndarray, h: np.ndarray, *, z_L: float, d_p: float) -> float:
-    """Toe x_toe: the largest x with h > z_L + d_p [m] (spec §9.3); NaN if none."""
+    """Toe x_toe: the largest x with h > z_L + d_p [m] (docs/collapse.md §6.3); NaN if none."""
     xc, h = np.asarray(xc, float), np.asarray(h, float)
     idx = np.nonzero(h > z_L + d_p)[0]
     return float(xc[idx[-1]]) if idx.size else float("nan")
 
 
 def top_foot_angles(xc: np.ndarray, h: np.ndarray, *, d_p: float, x_gate: float, z_L: float) -> dict:
-    """Top and foot slope angles with the bend at the gate position (spec §9.3, slow cases).
+    """Top and foot slope angles with the bend at the gate position (docs/collapse.md §6.3, slow cases).
 
     * top: fit for x ∈ [2 d_p, x_g − d_p];
     * foot: fit for x ∈ [x_g + d_p, x_toe − 2 d_p] with z_L + 0.1 Δh ≤ h ≤ z_L + 0.9 Δh,
@@ -335,7 +335,7 @@ def top_foot_angles(xc: np.ndarray, h: np.ndarray, *, d_p: float, x_gate: float,
 
 
 def final_height(xc: np.ndarray, h: np.ndarray, *, d_p: float, window: tuple[float, float] = (0.5, 2.5)) -> float:
-    """Deposit height at the left wall: median of h(x) over x ∈ [0.5 d_p, 2.5 d_p] [m] (spec §9.4).
+    """Deposit height at the left wall: median of h(x) over x ∈ [0.5 d_p, 2.5 d_p] [m] (docs/collapse.md §6.4).
 
     ``window`` gives the bounds in units of d_p. Heights are above the floor; subtract z_L for the
     height above the fixed layer.
@@ -349,7 +349,7 @@ def final_height(xc: np.ndarray, h: np.ndarray, *, d_p: float, window: tuple[flo
 
 def tip_position(x: np.ndarray, radius: np.ndarray, *, z_L: float, d_p: float, n_cluster: int = 5,
                  band: float = 1.0) -> float:
-    """Deposit front x_tip of one frame (spec §9.5, simulations).
+    """Deposit front x_tip of one frame (docs/collapse.md §6.5, simulations).
 
     The "lowest particles" (z_p − r_p < z_L + band·d_p) are sorted by x, descending; the tip is
     the first x_(k) whose cluster x_(k) … x_(k+N−1) spans at most one diameter, which rejects
@@ -363,16 +363,16 @@ def tip_position(x: np.ndarray, radius: np.ndarray, *, z_L: float, d_p: float, n
     z_L : float, m
         Top of the fixed layer.
     d_p : float, m
-    n_cluster : int, optional (default is 5; the spec uses 10 for 1.15 mm)
+    n_cluster : int, optional (default is 5; the reference study uses 10 for 1.15 mm)
         N of the cluster test.
     band : float, optional (default is 1.0)
-        Height of the "lowest particles" band in d_p (not stated in the dissertation; the spec
+        Height of the "lowest particles" band in d_p (not stated in the dissertation; the reference study
         chooses one diameter).
 
     Returns
     -------
     float, m
-        The centre x of the tip particle (as the spec defines it); NaN if fewer than N particles
+        The centre x of the tip particle (as the reference study defines it); NaN if fewer than N particles
         are in the band.
     """
     x = np.asarray(x, float).reshape(-1, 3)
@@ -393,7 +393,7 @@ def reject_tip_outliers(t: np.ndarray, x_tip: np.ndarray, *, d_p: float, window:
     Returns
     -------
     ok : ndarray (m,), bool
-        False for rejected samples (spec §9.5 step 4 replaces the dissertation's removal by eye).
+        False for rejected samples (docs/collapse.md §6.5 step 4 replaces the dissertation's removal by eye).
     log : list of str
         One line per rejection (time, value, median).
     """
@@ -414,7 +414,7 @@ def reject_tip_outliers(t: np.ndarray, x_tip: np.ndarray, *, d_p: float, window:
 
 
 def collapse_onset(t: np.ndarray, x_tip: np.ndarray, *, x0: float, d_p: float, offset: float = 0.5) -> float:
-    """Time origin t₀ of the tip plots: first output time with x_tip > X₀ + 0.5 d_p [s] (spec §9.1)."""
+    """Time origin t₀ of the tip plots: first output time with x_tip > X₀ + 0.5 d_p [s] (docs/collapse.md §6.1)."""
     t, x_tip = np.asarray(t, float), np.asarray(x_tip, float)
     k = np.nonzero(np.nan_to_num(x_tip, nan=-np.inf) > x0 + offset * d_p)[0]
     return float(t[k[0]]) if k.size else float("nan")
@@ -473,14 +473,14 @@ def _phases_piecewise(t, x):
 
 def tip_phases(t: np.ndarray, x_tip: np.ndarray, *, method: str = "piecewise", fraction: float = 0.9,
                smooth: int = 3, t_end: float | None = None) -> TipPhases:
-    """Acceleration, constant-velocity and deceleration phases of the tip (spec §9.6).
+    """Acceleration, constant-velocity and deceleration phases of the tip (docs/collapse.md §6.6).
 
     Parameters
     ----------
     t, x_tip : ndarray, s and m
         Tip samples from the onset to the end of the motion (non-finite samples are dropped).
     method : {"piecewise", "derivative"}, optional (default is "piecewise")
-        ``piecewise`` (spec §9.6 option 1): least-squares fit of a continuous quadratic / linear /
+        ``piecewise`` (docs/collapse.md §6.6 option 1): least-squares fit of a continuous quadratic / linear /
         quadratic model with continuous speed, breakpoints free over all sample pairs; the tip
         velocity is the speed of the linear part. ``derivative`` (option 2): central differences
         smoothed over ``smooth`` samples; acceleration ends when the speed first reaches
@@ -514,14 +514,14 @@ def tip_phases(t: np.ndarray, x_tip: np.ndarray, *, method: str = "piecewise", f
 # --- 9.7 durations -----------------------------------------------------------------------------
 
 def wall_impact_time(t: np.ndarray, x_tip: np.ndarray, *, length: float, d_p: float) -> float:
-    """First time with x_tip ≥ L − d_p [s] (spec §9.7, "duration till wall impact"); NaN if never."""
+    """First time with x_tip ≥ L − d_p [s] (docs/collapse.md §6.7, "duration till wall impact"); NaN if never."""
     t, x = np.asarray(t, float), np.nan_to_num(np.asarray(x_tip, float), nan=-np.inf)
     k = np.nonzero(x >= length - d_p)[0]
     return float(t[k[0]]) if k.size else float("nan")
 
 
 def final_width_time(t: np.ndarray, x_tip: np.ndarray, *, fraction: float = 0.99) -> float:
-    """First time at which x_tip reaches ``fraction`` of its final value [s] (spec §9.7, chosen 99 %)."""
+    """First time at which x_tip reaches ``fraction`` of its final value [s] (docs/collapse.md §6.7, chosen 99 %)."""
     t, x = np.asarray(t, float), np.asarray(x_tip, float)
     m = np.isfinite(x)
     if not m.any():
@@ -535,7 +535,7 @@ def rest_time(t: np.ndarray, e_kin: np.ndarray, *, fraction: float = 1e-3) -> fl
     """End of a fast collapse: first time after the energy peak with E_kin < fraction × peak [s].
 
     The dissertation ends the fast tests "when all particle groups are static and only single
-    particles still move" (spec §9.7) without a number; grainflow chooses 10⁻³ of the peak kinetic
+    particles still move" (docs/collapse.md §6.7) without a number; grainflow chooses 10⁻³ of the peak kinetic
     energy (the report varies it by ±50 %). NaN if the energy never falls that low.
     """
     t, e = np.asarray(t, float), np.asarray(e_kin, float)
@@ -548,7 +548,7 @@ def rest_time(t: np.ndarray, e_kin: np.ndarray, *, fraction: float = 1e-3) -> fl
 
 def slow_duration(t: np.ndarray, e_kin: np.ndarray, *, threshold: float = 1e-11, quiet: float = 1e-9,
                   hold: float = 5.0) -> float:
-    """End of a slow collapse (spec §9.7): the last downward crossing of ``threshold`` [J] after
+    """End of a slow collapse (docs/collapse.md §6.7): the last downward crossing of ``threshold`` [J] after
     which E_kin stays below ``quiet`` [J] for ``hold`` [s] or to the end of the run [s].
 
     Returns NaN when no crossing qualifies. Times are those of ``t`` (subtract the gate start
@@ -564,7 +564,7 @@ def slow_duration(t: np.ndarray, e_kin: np.ndarray, *, threshold: float = 1e-11,
 
 
 def energy_events(t: np.ndarray, e_kin: np.ndarray, *, threshold: float = 1e-7) -> list[dict]:
-    """Avalanche events: maximal intervals with E_kin > threshold [J] (spec §9.9, chosen 10⁻⁷ J).
+    """Avalanche events: maximal intervals with E_kin > threshold [J] (docs/collapse.md §6.9, chosen 10⁻⁷ J).
 
     Returns
     -------
@@ -645,7 +645,7 @@ def read_stl_triangles(path) -> np.ndarray:
 
 def _triangle_distance(x: np.ndarray, tri: np.ndarray) -> np.ndarray:
     """Distance from points x (n, 3) to the triangle tri (3, 3): closest point by the Voronoi regions of
-    its vertices, edges and face (Ericson, Real-Time Collision Detection, 2005, §5.1.5)."""
+    its vertices, edges and face (Ericson, Real-Time Collision Detection, 2005, docs/collapse.md §5)."""
     a, b, c = tri
     ab, ac = b - a, c - a
     ap = x - a
@@ -708,7 +708,7 @@ def _wall_distance(x: np.ndarray, wall: dict, t: float) -> np.ndarray:
 
 def contact_counts(x: np.ndarray, radius: np.ndarray, fixed: np.ndarray, *, width: float | None = None,
                    walls: list | None = None, t: float = 0.0) -> dict:
-    """Contacts with δ_n > 0 from positions, each pair once (spec §9.10).
+    """Contacts with δ_n > 0 from positions, each pair once (docs/collapse.md §6.10).
 
     Parameters
     ----------
@@ -753,7 +753,7 @@ def contact_counts(x: np.ndarray, radius: np.ndarray, fixed: np.ndarray, *, widt
 
 
 def coordination_number(n_contacts: float, n_particles: float) -> float:
-    """Coordination number Z = 2 N_c / N_p [-] (spec §9.10)."""
+    """Coordination number Z = 2 N_c / N_p [-] (docs/collapse.md §6.10)."""
     return 2.0 * n_contacts / n_particles if n_particles else float("nan")
 
 
@@ -762,7 +762,7 @@ def coordination_number(n_contacts: float, n_particles: float) -> float:
 def slip_joint_angle(x_then: np.ndarray, x_now: np.ndarray, *, d_p: float, x_gate: float, z_L: float,
                      column_height: float, width: float | None = None, threshold: float = 0.25,
                      bin_height: float = 2.0, exclude_low: float = 0.3) -> dict:
-    """Angle ϑ of the straight upper part of the slip joint (spec §9.11).
+    """Angle ϑ of the straight upper part of the slip joint (docs/collapse.md §6.11).
 
     Parameters
     ----------
@@ -793,7 +793,7 @@ def slip_joint_angle(x_then: np.ndarray, x_now: np.ndarray, *, d_p: float, x_gat
     Notes
     -----
     Bins whose boundary lies within one diameter of the left wall (x_b < d_p) are left out: there
-    the whole layer moves and the joint has reached the wall (choice; the spec does not say).
+    the whole layer moves and the joint has reached the wall (choice; the reference study does not say).
     """
     a, b = np.asarray(x_then, float).reshape(-1, 3), np.asarray(x_now, float).reshape(-1, 3)
     d = b - a

@@ -1,4 +1,4 @@
-"""Whole-run analysis of a column collapse: the §9 procedures applied to a grainflow output folder.
+"""Whole-run analysis of a column collapse: the docs/collapse.md §6 procedures applied to a grainflow output folder.
 
 :func:`analyse_collapse` reads ``particles.pvd``, ``timeseries.csv`` and the resolved case of a run
 and returns the per-frame series (tip, profiles, contacts, energies) and the final numbers (slope
@@ -22,7 +22,7 @@ from grainflow.report import read_timeseries
 
 __all__ = ["CollapseGeometry", "CollapseAnalysis", "geometry_from_case", "analyse_collapse", "read_timeseries"]
 
-#: Aspect ratio a = H₀/X₀ of every collapse of the study (spec §2.2, §2.3).
+#: Aspect ratio a = H₀/X₀ of every collapse of the study (docs/collapse.md §2, §2).
 ASPECT_RATIO = 1.7
 
 
@@ -37,7 +37,7 @@ class CollapseGeometry:
     kind: str                 # "fast" or "slow"
     fixed_types: tuple        # material indices of the frozen bottom layer
     walls: list = field(default_factory=list)  # resolved wall tables (for wall contacts)
-    h0_nominal: float = 0.0   # a X0 [m] (above the layer for the fast cases; spec §4 step 6)
+    h0_nominal: float = 0.0   # a X0 [m] (above the layer for the fast cases; docs/collapse.md §4 step 6)
 
 
 def _as_dict(case) -> dict:
@@ -69,7 +69,7 @@ def geometry_from_case(case) -> CollapseGeometry:
             length = float(w["point"][0])
     width = float(hi[1] - lo[1])
     t_gate = case_gate_start(c) or 0.0
-    # Slow (spec §5.1: ≤ 1.15 mm/s) or fast (≥ 0.34 m/s): the largest gate speed over its first second.
+    # Slow (docs/collapse.md §5: ≤ 1.15 mm/s) or fast (≥ 0.34 m/s): the largest gate speed over its first second.
     v_max = 0.0
     for p in gate.get("motion", {}).get("pieces", []):
         t0 = float(p["t0"])
@@ -121,7 +121,7 @@ def _fixed_mask(f: ParticleFrame, geo: CollapseGeometry) -> np.ndarray:
 
 
 def _slip_angle(frames, t_arr, t_target, geo, d_p, z_L, h0, fixed0, window: float = 0.02) -> float:
-    """Slip-joint angle at t_target from the displacements over the preceding ``window`` [s] (spec §9.11,
+    """Slip-joint angle at t_target from the displacements over the preceding ``window`` [s] (docs/collapse.md §6.11,
     fast case: 0.02 s, the tests' gate-tracking interval)."""
     if not math.isfinite(t_target):
         return float("nan")
@@ -140,7 +140,7 @@ def _slip_angle(frames, t_arr, t_target, geo, d_p, z_L, h0, fixed0, window: floa
 
 
 def analyse_collapse(run_dir: str | Path, *, case=None, every: int = 1, n_cluster: int | None = None) -> CollapseAnalysis:
-    """Analyse a collapse run (spec case-column-collapse §9).
+    """Analyse a collapse run (docs/collapse.md §6).
 
     Parameters
     ----------
@@ -149,7 +149,7 @@ def analyse_collapse(run_dir: str | Path, *, case=None, every: int = 1, n_cluste
     case : Case, dict or path, optional (default is ``run_dir/case.resolved.toml``)
     every : int, optional (default is 1)
         Use every ``every``-th particle frame (the last one always).
-    n_cluster : int, optional (default is 5 for d_p ≥ 2 mm, else 10; spec §9.5)
+    n_cluster : int, optional (default is 5 for d_p ≥ 2 mm, else 10; docs/collapse.md §6.5)
 
     Returns
     -------
@@ -194,7 +194,7 @@ def analyse_collapse(run_dir: str | Path, *, case=None, every: int = 1, n_cluste
     t_c = C.free_fall_time(h0)
     t_on = C.collapse_onset(t_arr, x_tip, x0=geo.x0, d_p=d_p)
     # Phases are fitted from the last sample before the onset to the final-width time: before, the
-    # front rests at the gate; after, it no longer moves (spec §9.6).
+    # front rests at the gate; after, it no longer moves (docs/collapse.md §6.6).
     t_fw = C.final_width_time(t_arr, x_tip)
     k_on = int(np.nonzero(t_arr >= t_on)[0][0]) if np.isfinite(t_on) else 0
     win = (t_arr >= t_arr[max(k_on - 1, 0)]) & (t_arr <= t_fw)
@@ -241,21 +241,21 @@ def analyse_collapse(run_dir: str | Path, *, case=None, every: int = 1, n_cluste
     final["contact_ratio_min"] = (min(c["mobile_mobile"] + c["mobile_fixed"] for c in contacts) / nc0) if nc0 else float("nan")
 
     choices = {
-        "t_c": f"sqrt(H0/g) with H0 = a X0 = {h0:.4f} m (a = {ASPECT_RATIO}; spec §9.1)",
+        "t_c": f"sqrt(H0/g) with H0 = a X0 = {h0:.4f} m (a = {ASPECT_RATIO}; docs/collapse.md §6.1)",
         "profile": "x-bins and y-strips of d_p, h = max(z + r) of particles with >= 3 neighbours within 1.5 d_p, "
-                   "median over strips (spec §9.2)",
+                   "median over strips (docs/collapse.md §6.2)",
         "tip": f"lowest band 1 d_p above z_L, cluster N = {n_cl} within 1 d_p, running-median rejection "
-               "> 3 d_p over 5 samples (spec §9.5)",
-        "onset": "first output time with x_tip > X0 + 0.5 d_p (spec §9.1)",
+               "> 3 d_p over 5 samples (docs/collapse.md §6.5)",
+        "onset": "first output time with x_tip > X0 + 0.5 d_p (docs/collapse.md §6.1)",
         "phases": "continuous quadratic/linear/quadratic least-squares fit with free breakpoints, from the sample "
-                  "before the onset to the final-width time (spec §9.6, option 1)",
-        "final_width": "first time x_tip >= 99 % of its final value (spec §9.7)",
-        "rest": "first time after the peak with E_kin < 1e-3 x peak (chosen; spec §9.7 gives no number)",
-        "slope_fast": "fit over [2 d_p, x50], x50 where h < z_L + 0.5 (h(2 d_p) - z_L) (spec §9.3)",
-        "final_height": "median h over x in [0.5 d_p, 2.5 d_p] (spec §9.4)",
+                  "before the onset to the final-width time (docs/collapse.md §6.6, option 1)",
+        "final_width": "first time x_tip >= 99 % of its final value (docs/collapse.md §6.7)",
+        "rest": "first time after the peak with E_kin < 1e-3 x peak (chosen; docs/collapse.md §6.7 gives no number)",
+        "slope_fast": "fit over [2 d_p, x50], x50 where h < z_L + 0.5 (h(2 d_p) - z_L) (docs/collapse.md §6.3)",
+        "final_height": "median h over x in [0.5 d_p, 2.5 d_p] (docs/collapse.md §6.4)",
         "slip_joint": "displacements over 0.02 s, moving if > 0.25 d_p, boundary = smallest x of moving particles "
                       "left of the gate per 2 d_p z-bin, lowest 30 % of the column and bins within 1 d_p of the "
-                      "left wall excluded, line fit (spec §9.11)",
+                      "left wall excluded, line fit (docs/collapse.md §6.11)",
     }
     sens: dict = {}
     if geo.kind == "fast":

@@ -1,7 +1,7 @@
 """Set-up helpers of the column-collapse study: the gate laws and the fixed bottom layer.
 
-The gate laws are spec case-column-collapse §5 (Eqs. 6.8–6.10 of the dissertation, with the
-corrected switch time t_s = 0.087 s, errata 3); the fixed layer is the rough bottom of spec §4
+The gate laws are docs/collapse.md §5 (Eqs. 6.8–6.10 of the dissertation, with the
+corrected switch time t_s = 0.087 s, errata 3); the fixed layer is the rough bottom of docs/collapse.md §4
 step 2. The case files under ``cases/collapse_*`` are written from these functions (the tests
 check that they agree), and the analysis uses the gate position to report gate gaps.
 """
@@ -24,9 +24,9 @@ __all__ = [
     "write_fixed_layer_csv",
 ]
 
-#: Fast dry gate law, Eq. 6.9 (spec §5.2): v = c2 τ² + c1 τ + c0 [m/s] for τ < t_s [s], then v_plateau.
+#: Fast dry gate law, Eq. 6.9 (docs/collapse.md §5): v = c2 τ² + c1 τ + c0 [m/s] for τ < t_s [s], then v_plateau.
 FAST_GATE = {"coefficients": (0.3443, 8.108, -32.7), "t_s": 0.087, "v_plateau": 0.8}
-#: Submerged gate law, Eq. 6.10 (spec §5.3).
+#: Submerged gate law, Eq. 6.10 (docs/collapse.md §5).
 SUBMERGED_GATE = {"coefficients": (0.1786, 26.66, -147.87), "t_s": 0.09, "v_plateau": 1.38}
 
 
@@ -47,7 +47,7 @@ def gate_speed(tau, law: dict = FAST_GATE):
 
     Examples
     --------
-    >>> round(float(gate_speed(0.087)), 3)  # plateau reached at the corrected t_s (spec §5.2)
+    >>> round(float(gate_speed(0.087)), 3)  # plateau reached at the corrected t_s (docs/collapse.md §5)
     0.8
     """
     tau = np.asarray(tau, float)
@@ -73,7 +73,7 @@ def gate_position(tau, law: dict = FAST_GATE):
 
     Examples
     --------
-    >>> round(float(gate_position(0.087)) * 100, 2)  # cm; spec §5.2 gives 5.35 cm
+    >>> round(float(gate_position(0.087)) * 100, 2)  # cm; docs/collapse.md §5 gives 5.35 cm
     5.35
     """
     tau = np.asarray(tau, float)
@@ -126,7 +126,7 @@ def case_gate_start(case: dict, name: str = "gate") -> float | None:
 
 def fixed_layer_positions(length: float, width: float, d_p: float, *, seed: int, number_density: float = 0.7,
                           z_max: float | None = None, max_attempts: int = 400) -> np.ndarray:
-    """Random rough bottom layer, periodic in y (spec case-column-collapse §4 step 2, replacement).
+    """Random rough bottom layer, periodic in y (docs/collapse.md §4 step 2, replacement).
 
     Random sequential addition of spheres with centres uniform in x ∈ [r, L − r], y ∈ [0, W)
     (periodic) and z ∈ [r, z_max], without overlaps (periodic images included).
@@ -146,7 +146,7 @@ def fixed_layer_positions(length: float, width: float, d_p: float, *, seed: int,
         height d_p holds about 0.6 (bulk φ = 0.6, slab of centres r thick) to 0.9 (a dense
         monolayer at the floor) per d_p²; random addition in the slab jams near 0.72, so 0.7
         is the densest value it reaches reliably.
-    z_max : float, m, optional (default is d_p, the spec's cut "centre above 1.0 d_p deleted")
+    z_max : float, m, optional (default is d_p, the reference study's cut "centre above 1.0 d_p deleted")
         Highest centre height.
     max_attempts : int, optional (default is 400)
         Candidate draws per sphere before the placement stops short of the target.

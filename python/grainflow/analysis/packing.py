@@ -1,4 +1,4 @@
-"""Porosity of a packing (spec case-column-collapse §4: "report porosity measured at least 2 d away from walls
+"""Porosity of a packing (docs/collapse.md §4: "report porosity measured at least 2 d away from walls
 and the top").
 
 The solid volume inside a box is exact for spheres wholly inside it and
@@ -99,11 +99,11 @@ def packing_summary(x, radius, frozen, domain_lo, domain_hi, periodic, *, margin
 
     * ``n_core``: in the column shrunk by ``margin_diameters`` mean mobile
       diameters on every non-periodic side (walls, gate, floor or layer, top)
-      — the spec's measure;
+      — the reference study's measure;
     * ``n_bulk``: in the column from the top of the frozen layer (its highest
       sphere top; the floor without one) to the top of the highest mobile
       sphere, mobile particles only;
-    * ``n_bulk_with_layer``: from the domain floor, all particles (the spec
+    * ``n_bulk_with_layer``: from the domain floor, all particles (the reference study
       leaves open whether its Table 6.4/6.10 figures include the layer).
     """
     x = np.asarray(x, float).reshape(-1, 3)

@@ -1,11 +1,11 @@
-"""Literature scaling laws of the planar column collapse (spec case-column-collapse §10, Table 6.1).
+"""Literature scaling laws of the planar column collapse (docs/collapse.md §7, Table 6.1).
 
 Run-out Δl/l₀ = (l∞ − l₀)/l₀ and final height h∞/l₀ as functions of the aspect ratio a = H₀/l₀.
 
 Prefactors — what is used and why (see docs/collapse.md):
 
 * **Lajeunesse et al. (2005)** and **Lube et al. (2005)**: the coefficients printed in Table 6.1 of
-  the dissertation (Lajeunesse: 1; Lube: c₁ = 1.2, 1.9, c₂ = 1.0–1.1). They reproduce the spec's
+  the dissertation (Lajeunesse: 1; Lube: c₁ = 1.2, 1.9, c₂ = 1.0–1.1). They reproduce the reference study's
   derived predictions (l∞ = 16.7 cm, h∞ = 7.4 cm; l∞ = 18.8 cm, h∞ = 7.7–8.4 cm for a = 1.7,
   l₀ = 6.2 cm). The spec warns that secondary sources quote other prefactors (1.8/2.3 for
   Lajeunesse, 1.6/2.2 for Lube); the original papers could not be consulted here, so those sets
@@ -44,7 +44,7 @@ def lajeunesse_2005(a: float, *, prefactors: str = "table_6_1") -> dict:
         Aspect ratio H₀/l₀.
     prefactors : {"table_6_1", "secondary"}, optional (default is "table_6_1")
         ``table_6_1``: Δl/l₀ = a (a ≤ 3), a^(2/3) (a > 3). ``secondary``: 1.8 a and 2.3 a^(2/3), the
-        coefficients the spec quotes from secondary sources.
+        coefficients the reference study quotes from secondary sources.
 
     Returns
     -------
@@ -55,7 +55,7 @@ def lajeunesse_2005(a: float, *, prefactors: str = "table_6_1") -> dict:
     Examples
     --------
     >>> p = lajeunesse_2005(1.7)
-    >>> round(6.2 * (1 + p["runout"]), 1), round(6.2 * p["height"], 1)  # cm; spec §10: 16.7, 7.4
+    >>> round(6.2 * (1 + p["runout"]), 1), round(6.2 * p["height"], 1)  # cm; docs/collapse.md §7: 16.7, 7.4
     (16.7, 7.4)
     """
     a = _check(a)
@@ -63,7 +63,7 @@ def lajeunesse_2005(a: float, *, prefactors: str = "table_6_1") -> dict:
     runout = c_lo * a if a <= 3.0 else c_hi * a ** (2.0 / 3.0)
     height = a if a <= 0.7 else a ** (1.0 / 3.0)
     return {"runout": runout, "height": height, "note": _UNVERIFIED if prefactors == "table_6_1"
-            else "secondary-source prefactors quoted by the spec; unverified"}
+            else "secondary-source prefactors quoted by the reference study; unverified"}
 
 
 def lube_2005(a: float, *, c2: float = 1.0, prefactors: str = "table_6_1") -> dict:
@@ -87,7 +87,7 @@ def lube_2005(a: float, *, c2: float = 1.0, prefactors: str = "table_6_1") -> di
     Examples
     --------
     >>> p = lube_2005(1.7)
-    >>> round(6.2 * (1 + p["runout"]), 1), round(6.2 * p["height"], 1)  # cm; spec §10: 18.8, 7.7
+    >>> round(6.2 * (1 + p["runout"]), 1), round(6.2 * p["height"], 1)  # cm; docs/collapse.md §7: 18.8, 7.7
     (18.8, 7.7)
     """
     a = _check(a)
@@ -100,7 +100,7 @@ def lube_2005(a: float, *, c2: float = 1.0, prefactors: str = "table_6_1") -> di
         runout = float("nan")
     height = a if a <= 1.15 else c2 * a ** 0.4
     return {"runout": runout, "height": height, "note": _UNVERIFIED if prefactors == "table_6_1"
-            else "secondary-source prefactors quoted by the spec; unverified"}
+            else "secondary-source prefactors quoted by the reference study; unverified"}
 
 
 def balmforth_2005(a: float, *, c_runout: float, c_height: float, exponent_runout: float = 0.9) -> dict:

@@ -1,6 +1,6 @@
 """Derived quantities of a case: DEM time-step criteria and grid geometry.
 
-The formulas are the standard forms of spec physics §1.8 (not the printed
+The formulas are the standard forms of docs/theory/integration.md §2.4 (not the printed
 dissertation forms, which are errata there).
 """
 
@@ -49,7 +49,7 @@ def rayleigh_time(r: float, rho: float, E: float, nu: float) -> float:
 
     Notes
     -----
-    Li, Xu & Thornton (2005); spec physics §1.8, Eq. 4.6 in its standard form.
+    Li, Xu & Thornton (2005); docs/theory/integration.md §2.4, Eq. 4.6 in its standard form.
 
     Examples
     --------
@@ -57,11 +57,11 @@ def rayleigh_time(r: float, rho: float, E: float, nu: float) -> float:
     8.85e-06
     """
     G = E / (2.0 * (1.0 + nu))
-    return math.pi * r * math.sqrt(rho / G) / (0.1631 * nu + 0.8766)  # Eq. 4.6 (standard); spec physics §1.8
+    return math.pi * r * math.sqrt(rho / G) / (0.1631 * nu + 0.8766)  # Eq. 4.6 (standard); docs/theory/integration.md §2.4
 
 
 def effective_modulus(E_i: float, nu_i: float, E_j: float, nu_j: float) -> float:
-    """Effective Young's modulus ``1/E* = (1 − ν_i²)/E_i + (1 − ν_j²)/E_j`` [Pa] (spec physics §1.2)."""
+    """Effective Young's modulus ``1/E* = (1 − ν_i²)/E_i + (1 − ν_j²)/E_j`` [Pa] (docs/theory/contact.md §1.1)."""
     return 1.0 / ((1.0 - nu_i**2) / E_i + (1.0 - nu_j**2) / E_j)
 
 
@@ -82,9 +82,9 @@ def hertz_time(m_eff: float, R_eff: float, E_eff: float, v: float) -> float:
     Returns
     -------
     float, s
-        ``t_H = 2.87 (m*² / (R* E*² v))^(1/5)`` (spec physics §1.8, Eq. 4.7 standard form).
+        ``t_H = 2.87 (m*² / (R* E*² v))^(1/5)`` (docs/theory/integration.md §2.4, Eq. 4.7 standard form).
     """
-    return 2.87 * (m_eff**2 / (R_eff * E_eff**2 * v)) ** 0.2  # Eq. 4.7 (standard); spec physics §1.8
+    return 2.87 * (m_eff**2 / (R_eff * E_eff**2 * v)) ** 0.2  # Eq. 4.7 (standard); docs/theory/integration.md §2.4
 
 
 def face_coordinates(lo: float, hi: float, n: int, stretching: dict | None) -> np.ndarray:

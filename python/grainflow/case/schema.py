@@ -133,7 +133,7 @@ DOMAIN = Table(
             sub=STRETCHING),
         Key("remove_outside", "strs", "",
             "Non-periodic faces through which a particle leaving the domain is deleted (at the next neighbour-list "
-            "rebuild) instead of stopping the run; the spec's removing boundary (case-column-collapse §4).", [],
+            "rebuild) instead of stopping the run; the documented removing boundary (docs/collapse.md §4).", [],
             choices=FACES, family="domain face"),
     ),
     notes=("The resolved case always holds `cells`; `cell_size` is converted to cell counts.",),
@@ -149,7 +149,7 @@ DEM = Table(
         Key("gravity", "vec3", "m/s^2", "Gravitational acceleration.", [0.0, 0.0, -9.81]),
         Key("skin", "float", "m",
             "Neighbour-list skin; lists are rebuilt when a particle has moved more than half of it.",
-            DERIVED, range=_NONNEG, default_doc="0.5 × smallest particle radius (spec physics §2.2)"),
+            DERIVED, range=_NONNEG, default_doc="0.5 × smallest particle radius (docs/theory/integration.md §2.3)"),
         Key("allow_large_dt", "bool", "",
             "Allow dt above 0.2 × min(Rayleigh time, Hertz time) (contact-free runs only; reported).", False),
         Key("v_impact", "float", "m/s", "Largest expected normal impact speed, used for the Hertz contact time.",
@@ -160,7 +160,7 @@ DEM = Table(
         Key("limit_force", "bool", "", "Clip the normal force to be non-negative (LIGGGHTS `limitForce`).", False),
         Key("history_lifetime", "str", "",
             "How long a pair's tangential and rolling history lives: until the next neighbour-list rebuild "
-            "(LIGGGHTS 3.8) or only while the contact is closed (spec physics §1.5 step 6).", "until_rebuild",
+            "(LIGGGHTS 3.8) or only while the contact is closed (docs/theory/contact.md §1.10).", "until_rebuild",
             choices=("until_rebuild", "contact"), family="history lifetime"),
         Key("coulomb_cap", "str", "",
             "What the Coulomb limit caps: the spring only (LIGGGHTS) or spring plus dashpot (as printed).",
@@ -181,7 +181,7 @@ DEM = Table(
     ),
     notes=(
         "The time step is checked at load time against 0.2 × min(Δt_R, t_H) for every particle group "
-        "and wall material (spec physics §1.8); `grainflow check` prints the ratio.",
+        "and wall material (docs/theory/integration.md §2.4); `grainflow check` prints the ratio.",
     ),
 )
 
@@ -195,7 +195,7 @@ MATERIALS = Table(
         Key("density", "float", "kg/m^3", "Particle density ρ_p (also given for wall materials).", REQUIRED,
             range=_POS),
         Key("youngs_modulus", "float", "Pa",
-            "Young's modulus E; LIGGGHTS refuses E < 5e6 Pa (spec physics §1.4).", REQUIRED, range=ge(5.0e6)),
+            "Young's modulus E; LIGGGHTS refuses E < 5e6 Pa (docs/theory/contact.md §1.3).", REQUIRED, range=ge(5.0e6)),
         Key("poisson_ratio", "float", "-", "Poisson ratio ν.", REQUIRED,
             range=Range(-1.0, 0.5, lo_open=True, hi_open=True)),
     ),
@@ -341,7 +341,7 @@ PREPARE_REGION = _box("prepare[].region", "Axis-aligned box; a particle belongs 
 
 PREPARE = Table(
     "prepare[]",
-    "Packing preparation before t = 0, step by step (spec case-column-collapse §4): insert a `stage = \"prepare\"` "
+    "Packing preparation before t = 0, step by step (docs/collapse.md §4): insert a `stage = \"prepare\"` "
     "group, settle, delete, freeze, mark layers. Walls rest at their t = 0 pose meanwhile; afterwards the clock is "
     "set to 0 and the run starts from the packing (written to `packing.csv`, porosity in `packing.json`).",
     (
@@ -373,7 +373,7 @@ PREPARE = Table(
             sub=PREPARE_REGION, kinds=("delete", "freeze", "mark"), default_doc="the whole domain"),
         Key("only_mobile", "bool", "", "Select only particles that are not frozen.", True, kinds=("delete", "mark")),
         Key("layer_thickness", "float", "m",
-            "Marker layers (spec case-column-collapse §4 step 8, packing C): the selected particles get the tag "
+            "Marker layers (docs/collapse.md §4 step 8, packing C): the selected particles get the tag "
             "1 + floor((z − z0)/layer_thickness) of the horizontal layer their centre lies in.", REQUIRED,
             range=_POS, kinds=("mark",)),
         Key("z0", "float", "m", "Bottom of marker layer 1 (particles below it keep their tag).", 0.0,
@@ -456,10 +456,10 @@ CFD = Table(
             default_doc="required when enabled = true"),
         Key("nu_f", "float", "m^2/s", "Kinematic viscosity ν_f.", DERIVED, range=_POS,
             default_doc="required when enabled = true"),
-        Key("vans_model", "str", "", "VANS model type (CFDEMcoupling vocabulary, spec physics §3.3, §3.4).", "A",
+        Key("vans_model", "str", "", "VANS model type (CFDEMcoupling vocabulary, docs/theory/vans.md §3.2, §3.3).", "A",
             choices=tuple(_e.vans_model_names()), family="VANS model"),
         Key("pressure", "str", "",
-            "Pressure formulation: modified p − ρ_f g·x (as CFDEMcoupling) or total pressure (spec physics §3.5).",
+            "Pressure formulation: modified p − ρ_f g·x (as CFDEMcoupling) or total pressure (docs/theory/vans.md §3.4).",
             "modified", choices=tuple(_e.pressure_form_names()), family="pressure formulation"),
         Key("stress_form", "str", "",
             "Viscous term: ∇·(α_f τ) for A and ∇·τ for B (standard), or ∇·(α_f τ) for both (cfdem).", "standard",
@@ -494,11 +494,11 @@ COUPLING = Table(
     "coupling",
     "Fluid-particle coupling: void fraction, drag law, force set and momentum exchange (needs cfd.enabled).",
     (
-        Key("drag", "str", "", "Drag law (spec physics §9).", "di_felice", choices=DRAG_LAWS, family="drag law"),
-        Key("void_fraction", "str", "", "Void-fraction model (spec physics §5).", "trilinear",
+        Key("drag", "str", "", "Drag law (docs/theory/drag.md §5).", "di_felice", choices=DRAG_LAWS, family="drag law"),
+        Key("void_fraction", "str", "", "Void-fraction model (docs/theory/void_fraction.md §4).", "trilinear",
             choices=VOID_FRACTION_MODELS, family="void-fraction model"),
         Key("void_fraction_bandwidth", "float", "m", "Kernel width b of the diffusion void fraction.", DERIVED,
-            range=_NONNEG, default_doc="3 × largest particle diameter (spec physics §5.5)"),
+            range=_NONNEG, default_doc="3 × largest particle diameter (docs/theory/void_fraction.md §4.5)"),
         Key("alpha_min", "float", "-", "Lower limit of the void fraction (CFDEMcoupling alphaMin).", 0.1,
             range=Range(0.0, 1.0, lo_open=True, hi_open=True)),
         Key("alpha_min_policy", "str", "", "What happens to volume below alpha_min: lost (reported) or spread.",
@@ -506,7 +506,7 @@ COUPLING = Table(
             planned_doc="the volume below alpha_min is lost and reported"),
         Key("interpolation", "str", "", "Interpolation of fluid fields to particles.", "trilinear",
             choices=tuple(_e.interpolation_names()), family="interpolation"),
-        Key("averaging", "str", "", "Cell average of particle velocity (spec physics §6).", "dense",
+        Key("averaging", "str", "", "Cell average of particle velocity (docs/theory/exchange.md §7.7).", "dense",
             choices=("dense",), family="averaging", planned=("dilute",),
             planned_doc="dense averaging is built; it equals dilute for particles alone in their cells"),
         Key("coupling", "str", "", "Momentum exchange: drag coefficient implicit in fluid and DEM, or explicit.",
@@ -535,7 +535,7 @@ COUPLING = Table(
             False),
     ),
     notes=(
-        "Consistent force sets (spec physics §3.5): Model A needs drag, pressure_gradient and viscous, plus "
+        "Consistent force sets (docs/theory/vans.md §3.4): Model A needs drag, pressure_gradient and viscous, plus "
         "buoyancy (Archimedes) with modified pressure and without it with total pressure; Model B needs drag "
         "and buoyancy and refuses pressure_gradient and viscous. Inconsistent sets are refused with the reason.",
     ),

@@ -638,7 +638,7 @@ def _dem(ctx: _Ctx) -> None:
     if dt > bound:
         text = (f"dt = {dt:g} s exceeds 0.2 × min(Rayleigh time, Hertz time) = {bound:.3g} s "
                 f"(Δt_R = {worst['rayleigh_time']:.3g} s, t_H = {worst['hertz_time']:.3g} s at v_impact = "
-                f"{dem.get('v_impact', 1.0):g} m/s, {worst['what']}; spec physics §1.8)")
+                f"{dem.get('v_impact', 1.0):g} m/s, {worst['what']}; docs/theory/integration.md §2.4)")
         if dem.get("allow_large_dt"):
             ctx.warnings.append(text + "; allowed by dem.allow_large_dt = true (contact-free runs only)")
         else:
@@ -739,7 +739,7 @@ def _coupling(ctx: _Ctx) -> None:
         ctx.warnings.append("coupling.legacy_no_buoyancy = true has no effect while coupling.buoyancy = true")
     radii = [g["r_max"] for g in ctx.groups if g.get("r_max") is not None]
     if "void_fraction_bandwidth" not in cp:
-        cp["void_fraction_bandwidth"] = 6.0 * max(radii) if radii else 0.0  # b = 3 d_p, spec physics §5.5
+        cp["void_fraction_bandwidth"] = 6.0 * max(radii) if radii else 0.0  # b = 3 d_p, docs/theory/void_fraction.md §4.5
     elif cp.get("void_fraction") != "diffusion":
         ctx.warnings.append("coupling.void_fraction_bandwidth is only used by void_fraction = \"diffusion\"")
     if cp.get("void_fraction") == "diffusion" and cp["void_fraction_bandwidth"] <= 0.0:

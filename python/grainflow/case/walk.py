@@ -54,7 +54,7 @@ def _check_float(col: Collector, key: str, x: Any, decl: Key, whole: Any = None)
     if decl.range is not None and not decl.range.contains(x):
         reason = "out of range"
         if decl.unit == "Pa" and x > 0 and decl.range.contains(x * 1e6):
-            # the dissertation prints E in N/mm² (spec physics §0.3)
+            # the dissertation prints E in N/mm² (docs/theory/README.md §0.3)
             reason += f" (a value in MPa? In Pa it is {format_value(x * 1e6)})"
         col.bad_value(key, shown, decl, reason)
         return BAD

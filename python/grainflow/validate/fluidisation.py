@@ -4,9 +4,9 @@ against Ergun and Wen–Yu, hindered settling (bed expansion) against Richardson
 Every run is a case file written under ``DIR/runs/<name>/`` and run through :class:`grainflow.Simulation`, the
 path of a user's case. Set-up (documented choices; docs/fluidisation.md gives the reasons):
 
-* particles: monodisperse 3 mm glass, spec physics §1.9 Table 5.3 (ρ_p = 2500 kg/m³, E = 2149.4 MPa, ν = 0.3,
-  e = 0.98, μ_s = 0.48, μ_r = 0.005, EPSD2); water ρ_f = 1000 kg/m³, ν_f = 1e-6 m²/s (spec case-settling §2);
-  Δt_DEM = 1.5e-6 s = 0.17 Δt_R (spec §1.8 asks ≤ 0.2 Δt_R), 50 DEM steps per coupling interval;
+* particles: monodisperse 3 mm glass, Plenker (2020), Table 5.3 Table 5.3 (ρ_p = 2500 kg/m³, E = 2149.4 MPa, ν = 0.3,
+  e = 0.98, μ_s = 0.48, μ_r = 0.005, EPSD2); water ρ_f = 1000 kg/m³, ν_f = 1e-6 m²/s (docs/settling.md §1);
+  Δt_DEM = 1.5e-6 s = 0.17 Δt_R (docs/theory/integration.md §2.4 asks ≤ 0.2 Δt_R), 50 DEM steps per coupling interval;
 * column: laterally periodic (x, y) square of side ``width``, cells ``cells_xy`` × ``cells_xy`` laterally and
   6 mm (2 d) vertically; fluid inlet (uniform superficial velocity U, α_f = 1 there) at z = 0, outlet p = 0 at
   the top; the particles rest on a DEM plane ``floor`` at z_f = 2 cells (12 mm): a wall the fluid does not see,
@@ -15,7 +15,7 @@ path of a user's case. Set-up (documented choices; docs/fluidisation.md gives th
 * bed: sedimented once in still water (the "defluidised" packing of experiments) from a random loose
   placement, then every U starts from that packing, so each U is an independent run to a steady state;
 * Model A, modified pressure, forces drag + pressure gradient + viscous + Archimedes (the consistent set, spec
-  §3.5), trilinear void fraction and interpolation (the engine defaults; the dissertation's divided void
+  vans.md §3.4), trilinear void fraction and interpolation (the engine defaults; the dissertation's divided void
   fraction makes a packed Model-A bed unstable here, see docs/fluidisation.md), implicit coupling, drag law by
   name.
 
@@ -46,12 +46,12 @@ __all__ = ["Column", "FluidisationRun", "QUICK", "FULL", "COLUMNS", "FLUIDISATIO
            "ergun_umf", "wen_yu_umf", "law_superficial_velocity", "law_void_fraction", "rz_exponent",
            "prepare_bed", "run_one", "run_study", "derive_umf", "fit_rz"]
 
-# Spec physics §1.9 Table 5.3 (3 mm column) and case-settling §2 (water).
+# Plenker (2020), Table 5.3 Table 5.3 (3 mm column) and docs/settling.md §1 (water).
 D_P, RHO_P, E_P, NU_P = 3e-3, 2500.0, 2149.4e6, 0.3
 RESTITUTION, FRICTION, ROLLING = 0.98, 0.48, 0.005
 RHO_F, NU_F, G = 1000.0, 1e-6, 9.81
 MU_F = RHO_F * NU_F
-DT_DEM, N_COUPLE = 1.5e-6, 50  # 0.17 Δt_R (Δt_R = 8.85e-6 s for 3 mm, spec §1.8: ≤ 0.2 Δt_R)
+DT_DEM, N_COUPLE = 1.5e-6, 50  # 0.17 Δt_R (Δt_R = 8.85e-6 s for 3 mm, docs/theory/integration.md §2.4: ≤ 0.2 Δt_R)
 VANS_MODEL, VOID_FRACTION = "A", "trilinear"  # see the module docstring
 CELL_Z = 6e-3  # vertical cell size [m] (2 d)
 FLOOR_CELLS = 2  # the DEM floor lies this many cells above the inlet face
@@ -134,7 +134,7 @@ def archimedes(d: float = D_P) -> float:
 
 def ergun_gradient(U: float, eps: float, d: float = D_P) -> float:
     """Ergun (1952) pressure gradient −dp/dz [Pa/m] of a fixed bed of porosity ``eps`` at superficial U
-    (spec physics §9.4, Eq. 2.21): 150 (1−ε)² μ U/(ε³ d²) + 1.75 (1−ε) ρ U²/(ε³ d)."""
+    (docs/theory/drag.md §5.4, Eq. 2.21): 150 (1−ε)² μ U/(ε³ d²) + 1.75 (1−ε) ρ U²/(ε³ d)."""
     return 150.0 * (1 - eps) ** 2 * MU_F * U / (eps**3 * d * d) + 1.75 * (1 - eps) * RHO_F * U * U / (eps**3 * d)
 
 
@@ -177,14 +177,14 @@ def rz_exponent(re_t: float, kind: str = "richardson_zaki") -> float:
 
 def _law_force(law: str, U: float, eps: float) -> float:
     """Drag force on one sphere at rest in a homogeneous bed of void fraction ε at superficial U [N]
-    (Model A: F = K_p w with the interstitial slip w = U/ε, spec §9.1)."""
+    (Model A: F = K_p w with the interstitial slip w = U/ε, docs/theory/drag.md §5.1)."""
     w = U / eps
     return drag_coefficient(law, D_P, w, alpha_f=eps, rho_f=RHO_F, mu_f=MU_F, model="A") * w
 
 
 def law_gradient(law: str, U: float, eps: float) -> float:
     """−dp/dz [Pa/m] the drag law gives in a homogeneous fixed bed: Model A steady fluid balance
-    −α_f dp/dz = β w with β = α_p K_p/V_p (spec §9.1), i.e. −dp/dz = (1 − ε) F/(ε V_p)."""
+    −α_f dp/dz = β w with β = α_p K_p/V_p (docs/theory/drag.md §5.1), i.e. −dp/dz = (1 − ε) F/(ε V_p)."""
     return (1 - eps) * _law_force(law, U, eps) / (eps * V_P)
 
 
@@ -226,7 +226,7 @@ periodic = [true, true, false]
 dt = {DT_DEM!r}
 rolling_friction = "epsd2"
 
-# spec physics §1.9 Table 5.3, 3 mm; the floor and the lid take the particle values
+# Plenker (2020), Table 5.3 Table 5.3, 3 mm; the floor and the lid take the particle values
 [[materials]]
 name = "glass"
 density = {RHO_P!r}

@@ -1,7 +1,7 @@
-"""Reference settling-velocity formulas of the single-sphere benchmark (spec case-settling.md §8), SI units.
+"""Reference settling-velocity formulas of the single-sphere benchmark (docs/settling.md §6), SI units.
 
 All take the diameter d [m] and return v_s [m/s]; ``rho_p``, ``rho_f`` [kg/m^3], ``nu`` [m^2/s], ``g`` [m/s^2]
-default to glass in water. Δ = (ρ_p − ρ_f)/ρ_f, D* = (Δ g/ν²)^{1/3} d (§8).
+default to glass in water. Δ = (ρ_p − ρ_f)/ρ_f, D* = (Δ g/ν²)^{1/3} d (docs/settling.md §6).
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ def zanke_printed(d, rho_p=2500.0, rho_f=1000.0, nu=1e-6, g=9.81):
 
 
 def zanke_natural(d, rho_p=2500.0, rho_f=1000.0, nu=1e-6, g=9.81):
-    """Widely cited Zanke (1977) natural-sand form (§8.4): v_s = (10 ν/d)[√(1 + 0.01 D*³) − 1]."""
+    """Widely cited Zanke (1977) natural-sand form (docs/settling.md §6): v_s = (10 ν/d)[√(1 + 0.01 D*³) − 1]."""
     ds = _dstar(d, rho_p, rho_f, nu, g)
     return 10.0 * nu / d * (math.sqrt(1.0 + 0.01 * ds**3) - 1.0)
 
@@ -53,7 +53,7 @@ def soulsby(d, rho_p=2500.0, rho_f=1000.0, nu=1e-6, g=9.81):
 
 def dietrich_sphere(d, rho_p=2500.0, rho_f=1000.0, nu=1e-6, g=9.81):
     """Dietrich (1982), Eq. 5.8 for spheres (CSF = 1, P = 6: R2 = 0, R3 = 1): v_s = (Δ g ν 10^{R1})^{1/3},
-    R1 in X = lg D* as printed (§8.6)."""
+    R1 in X = lg D* as printed (docs/settling.md §6)."""
     X = math.log10(_dstar(d, rho_p, rho_f, nu, g))
     R1 = -3.76715 + 5.78832 * X - 0.88335 * X**2 - 0.15525 * X**3 + 0.04536 * X**4
     return (_delta(rho_p, rho_f) * g * nu * 10.0**R1) ** (1.0 / 3.0)

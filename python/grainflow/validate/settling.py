@@ -10,10 +10,10 @@ benchmark exercises the same path as a user's case. Set-up per run (documented c
   flow: the smeared sphere's volume flux v_s V_p/(√π b) and its wake's, over the cross-section A (measured at
   3 mm, V_cell/V_p = 3: 0.03 % of v_s at 30 d, so ≈ 0.2 % at 12 d), part of each run's error;
 * release at the cell-centre level nearest 5 d below the lid, measuring window the last 40 % of the fall, which
-  ends 5 d above the floor (60 d of fall in the 70 d domain, 55 d in the quick box; the spec's "at least 3 cm"
+  ends 5 d above the floor (60 d of fall in the 70 d domain, 55 d in the quick box; the reference study's "at least 3 cm"
   bottom margin is dropped);
 * positions: ``corner`` x = y = 0 (vertex line of four cells, the dissertation's "origin"), ``centre`` x = y = l/2
-  (centre of the cell next to the axis), spec §4; ``between25/50/75`` lie 25/50/75 % of the way from the corner
+  (centre of the cell next to the axis), docs/settling.md §2; ``between25/50/75`` lie 25/50/75 % of the way from the corner
   to the centre on the cell diagonal (the issue's "three between");
 * water, glass (spec Tables 5.2, 5.3), Δt_DEM = 1e-5 s with ``allow_large_dt`` (no contacts), 50 DEM steps per
   coupling interval, Model A with modified pressure, buoyancy on, walls no-slip, lid open (atmosphere, p = 0);
@@ -22,7 +22,7 @@ benchmark exercises the same path as a user's case. Set-up per run (documented c
   ``legacy_no_buoyancy``; the engine warns), ``smoothing`` (l_smooth / d_p; 0 = off), ``width_d`` (box width / d).
 
 ``v_ref`` is the drag law's isolated-sphere terminal velocity (α_f = 1, fluid at rest) from
-:mod:`grainflow.settling_ode`, with buoyancy as the run has it (spec §9.2 H1, or H2 for ``buoyancy = False``).
+:mod:`grainflow.settling_ode`, with buoyancy as the run has it (docs/settling.md §6 H1, or H2 for ``buoyancy = False``).
 """
 
 from __future__ import annotations
@@ -66,8 +66,8 @@ class SettlingRun:
     void_fraction: str = "trilinear"
     correction: bool = False
     two_way: bool = True  # False: one-way coupling (the fluid at rest feels no particle force)
-    buoyancy: bool = True  # False: the dissertation's drag-only runs (legacy reproduction, spec case-settling §1)
-    smoothing: float = 0.0  # smoothing length l_smooth / d_p [-] (spec physics §8; 0 = off)
+    buoyancy: bool = True  # False: the dissertation's drag-only runs (legacy reproduction, docs/settling-legacy.md §1)
+    smoothing: float = 0.0  # smoothing length l_smooth / d_p [-] (docs/theory/exchange.md §7.6; 0 = off)
     width_d: float = 12.0  # box width / d_p [-]
     height_d: float = 65.0  # box height / d_p [-]: release 5 d below the lid, fall to 5 d above the floor
 
@@ -140,7 +140,7 @@ def _write_case(run: SettlingRun, folder: Path, t_end: float) -> Path:
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "sphere.csv").write_text(f"x,y,z,radius\n{g['xy']!r},{g['xy']!r},{g['z0']!r},{run.d / 2!r}\n")
     bw = f"void_fraction_bandwidth = {2.0 * run.d!r}\n" if run.void_fraction == "diffusion" else ""
-    if not run.buoyancy:  # the named legacy option (spec case-settling §1, requirement 2); forces: drag only
+    if not run.buoyancy:  # the named legacy option (docs/settling-legacy.md §1, requirement 2); forces: drag only
         bw += "buoyancy = false\nlegacy_no_buoyancy = true\n"
     if run.smoothing:
         bw += f"smoothing_length = {run.smoothing * run.d!r}\n"
@@ -284,8 +284,8 @@ def _plot(traces: dict, out: Path) -> Path:
 
 def plot_vs_d(rows: list[dict], out: Path) -> Path:
     """v_s against d: the runs (one marker per row, grouped by model/correction/coupling) on the reference curves
-    of spec case-settling §8 (Stokes, Gibbs, Zanke as printed, Soulsby, Dietrich) and the isolated-sphere
-    Schiller–Naumann terminal velocity (§9.2)."""
+    of docs/settling.md §6 (Stokes, Gibbs, Zanke as printed, Soulsby, Dietrich) and the isolated-sphere
+    Schiller–Naumann terminal velocity (docs/settling.md §6)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -298,7 +298,7 @@ def plot_vs_d(rows: list[dict], out: Path) -> Path:
     for name, f in REFERENCES.items():
         ax.plot(d * 1e3, [f(x) for x in d], lw=1, label=name)
     ax.plot(d * 1e3, [terminal_velocity("schiller_naumann", x, rho_p=RHO_P, rho_f=RHO_F, nu_f=NU_F, g=G)
-                      for x in d], "k--", lw=1.5, label="isolated sphere, Schiller–Naumann (§9.2)")
+                      for x in d], "k--", lw=1.5, label="isolated sphere, Schiller–Naumann (docs/settling.md §6)")
     groups: dict = {}
     for r in rows:
         key = (f"{r['model']}, {r['voidfraction']}, {'corr' if str(r['correction']) == 'True' else 'no corr'}, "

@@ -1,13 +1,13 @@
-"""Legacy reproduction of the dissertation's settling runs (issue 6; spec case-settling.md §1, §5, §6, §10).
+"""Legacy reproduction of the dissertation's settling runs (issue 6; docs/settling-legacy.md §1, docs/settling.md §3, §4, docs/settling-legacy.md §6).
 
-The legacy configuration is what the dissertation ran (spec case-settling §5): **no buoyancy** (the named case
+The legacy configuration is what the dissertation ran (docs/settling.md §3): **no buoyancy** (the named case
 option ``coupling.buoyancy = false`` with ``legacy_no_buoyancy = true``; the force set is drag only), the
 ``divided`` void fraction (29 markers), trilinear interpolation of u and α_f to the particle, the CFDEMcoupling drag
 forms (``koch_hill_cfdem``, ``di_felice``, ``gidaspow_cfdem``), Δt_DEM = 1e-5 s, 50 DEM steps per coupling interval,
 smoothing off or l_smooth = 3 d_p. The model type is not stated in the dissertation; the CFDEMcoupling settling
-tutorial uses Model B (spec physics §3.2), which is the default here, Model A on request.
+tutorial uses Model B (docs/theory/vans.md §3.2), which is the default here, Model A on request.
 
-Departures from the dissertation's set-up (spec case-settling §3, §4), the same as the physical matrix of
+Departures from the dissertation's set-up (docs/settling.md §2, §2), the same as the physical matrix of
 :mod:`grainflow.validate.settling`: a square box 12 d wide (not a 60 d cylinder: the unresolved sphere's return
 flow V_p v_s/A is < 1e-4 v_s) and 65 d tall with a 55 d fall (not 0.45 m of a 0.5 m column), uniform cells
 everywhere; v_s is the mean over the last 40 % of the fall. 0.1 mm (all-diameter tier only) gets a 60 d wide box,
@@ -20,7 +20,7 @@ Matrices:
 * Table 5.5 (final runs, §6.2): IP origin, V_cell/V_p = 3, no smoothing, drag ∈ {Di Felice, Gidaspow (CFDEM),
   Koch–Hill (CFDEM)} × d ∈ {0.5, 1, 3} mm (default) or all eight diameters (slow tier).
 
-:func:`legacy_table` sets every grainflow value beside the printed one; :func:`legacy_trends` checks the §10
+:func:`legacy_table` sets every grainflow value beside the printed one; :func:`legacy_trends` checks the docs/settling-legacy.md §6
 interpretation (see its docstring for the criteria and tolerances).
 """
 
@@ -35,7 +35,7 @@ from grainflow.validate.settling import RHO_P, G, SettlingRun
 __all__ = ["TABLE_5_4", "TABLE_5_5", "LEGACY_DRAGS", "legacy_matrix", "legacy_table", "legacy_trends",
            "write_legacy_report"]
 
-#: Dissertation Table 5.4 as printed (spec case-settling §10): (ratio, position, smoothing) -> {d_mm: v_s [m/s]}.
+#: Dissertation Table 5.4 as printed (docs/settling-legacy.md §6): (ratio, position, smoothing) -> {d_mm: v_s [m/s]}.
 #: Position "corner" is the dissertation's "origin"; smoothing is l_smooth / d_p (3 when on).
 TABLE_5_4 = {
     (3.0, "corner", 0.0): {1.0: 0.1626, 3.0: 0.3041},
@@ -52,7 +52,7 @@ TABLE_5_4 = {
     (30.0, "centre", 3.0): {1.0: 0.1628, 3.0: 0.2983},
 }
 
-#: Dissertation Table 5.5 as printed (spec case-settling §10): (d_mm, drag) -> (F_D,z [N], v_s [m/s], Re_p [-]).
+#: Dissertation Table 5.5 as printed (docs/settling-legacy.md §6): (d_mm, drag) -> (F_D,z [N], v_s [m/s], Re_p [-]).
 TABLE_5_5 = {
     (0.1, "di_felice"): (1.2840e-08, 0.0118, 1.18),
     (0.1, "gidaspow_cfdem"): (1.2841e-08, 0.0123, 1.29),
@@ -139,7 +139,7 @@ def _explained(r: dict) -> float:
 
 def legacy_table(rows: list[dict]) -> str:
     """Markdown tables (one pair per model type found in ``rows``): each grainflow v_s beside the printed
-    Table 5.4 / 5.5 value, the no-buoyancy law (spec §9.2 H2), α_f used by the drag law, u_z at the particle and
+    Table 5.4 / 5.5 value, the no-buoyancy law (docs/settling.md §6 H2), α_f used by the drag law, u_z at the particle and
     the v_s that these two explain (:func:`_explained`; it equals grainflow's v_s when the run is terminal and the
     drag law saw exactly these window means)."""
     by = _legacy_rows(rows)
@@ -184,26 +184,26 @@ def legacy_table(rows: list[dict]) -> str:
 
 
 def legacy_trends(rows: list[dict]) -> list[dict]:
-    """The §10 trends of the dissertation, checked on grainflow's legacy rows (per model type). Each entry:
+    """The docs/settling-legacy.md §6 trends of the dissertation, checked on grainflow's legacy rows (per model type). Each entry:
     ``{"trend", "model", "ok", "detail"}``; a trend without the rows it needs is left out.
 
     1. ``origin near law`` and ``smoothed near law``: every origin (no smoothing) entry, and every smoothed entry,
        of Table 5.4 within 0.5 % (1 mm) and 3 % (3 mm) of the no-buoyancy Koch–Hill law (the dissertation: 0.3 %
-       and 2.4 % for both groups together, spec §10; the margin is the rounding of a 4-digit table plus the 0.5 %
-       terminal-velocity criterion of spec §7).
+       and 2.4 % for both groups together, docs/settling-legacy.md §6; the margin is the rounding of a 4-digit table plus the 0.5 %
+       terminal-velocity criterion of docs/settling.md §5).
     2. ``centre higher at ratio 3``: centre, no smoothing, at V_cell/V_p = 3 faster than origin, no smoothing,
        by more than 1 % (the dissertation: +11 % at 1 mm, +15 % at 3 mm against its origin entry).
     3. ``centre excess decreases with ratio``: the position sensitivity |centre/origin − 1| (no smoothing)
-       decreases strictly from V_cell/V_p = 3 to 15 to 30 (spec §11 test 2: "the sensitivity must decrease with
+       decreases strictly from V_cell/V_p = 3 to 15 to 30 (docs/settling.md §7 test 2: "the sensitivity must decrease with
        the ratio"; the dissertation's excess is positive at every ratio, the detail shows the signs).
     4. ``model ordering``: the order of v_s of the three Table 5.5 drags per d equals the order of their
-       no-buoyancy laws (spec §10: "this ordering is that of the laws' dilute limits"): Di Felice < Koch–Hill <
+       no-buoyancy laws (docs/settling-legacy.md §6: "this ordering is that of the laws' dilute limits"): Di Felice < Koch–Hill <
        Gidaspow at 0.5 mm, Koch–Hill < Di Felice < Gidaspow from 1 mm on. At 0.1 mm the laws give Di Felice <
-       Gidaspow < Koch–Hill, while §10 states Koch–Hill below Gidaspow (the printed values are a tie, 0.0123).
+       Gidaspow < Koch–Hill, while docs/settling-legacy.md §6 states Koch–Hill below Gidaspow (the printed values are a tie, 0.0123).
     5. ``Table 5.5 vs law``: every Table 5.5 run within 2 % of its no-buoyancy law at d >= 0.5 mm (the
-       dissertation's runs: within 0.5 %, Koch–Hill 0.5 mm −1.5 %, spec §9.3; plus the 0.5 % rounding of its
+       dissertation's runs: within 0.5 %, Koch–Hill 0.5 mm −1.5 %, docs/settling-legacy.md §4; plus the 0.5 % rounding of its
        3-digit values).
-    6. ``drag = weight``: terminal fluid force F_z within 1 % of ρ_p V_p g (the buoyancy state, spec §7).
+    6. ``drag = weight``: terminal fluid force F_z within 1 % of ρ_p V_p g (the buoyancy state, docs/settling.md §5).
     """
     by = _legacy_rows(rows)
     res = []
@@ -270,7 +270,7 @@ def write_legacy_report(rows: list[dict], out: Path) -> Path:
     lines = ["# Legacy settling (grainflow validate settling --legacy)", "",
              "No buoyancy, divided void fraction, trilinear interpolation, CFDEMcoupling drag forms "
              "(grainflow.validate.settling_legacy). `law H2`: the drag law's isolated-sphere terminal velocity "
-             "without buoyancy (spec case-settling §9.2).", "", legacy_table(rows), "## Trends (spec §10)", "",
+             "without buoyancy (docs/settling.md §6).", "", legacy_table(rows), "## Trends (docs/settling-legacy.md §6)", "",
              "| trend | model | verdict | detail |", "|---|---|---|---|"]
     for t in legacy_trends(rows):
         lines.append(f"| {t['trend']} | {t['model']} | {'holds' if t['ok'] else 'DOES NOT HOLD'} | {t['detail']} |")

@@ -37,7 +37,7 @@ void VansSolver::pressure(grid::BlockField<double>& out) const {
       if (cfg_.pressure == PressureForm::total) {
         double gx = 0.0;
         for (int t = 0; t < 3; ++t) gx += cfg_.gravity[t] * (grid_.centre(t, P[t]) - cfg_.x_ref[t]);
-        v += cfg_.rho_f * gx;  // p = p̃ + ρ_f g·(x − x_ref), spec §3.5 (b)
+        v += cfg_.rho_f * gx;  // p = p̃ + ρ_f g·(x − x_ref), docs/theory/vans.md §3.4 (b)
       }
       at(o, P) = v;
     });

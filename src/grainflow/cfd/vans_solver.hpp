@@ -1,5 +1,5 @@
 // gf::cfd::VansSolver — incompressible volume-averaged Navier–Stokes (VANS)
-// on the staggered (MAC) Cartesian grid, Model A or B (spec physics §3.3–3.5),
+// on the staggered (MAC) Cartesian grid, Model A or B (docs/theory/vans.md §3.2–§3.4),
 // incremental pressure-correction projection, second order in time:
 // BDF2 (variable step) for the time derivative, viscous stress and the
 // implicit exchange coefficient K_pf treated implicitly, convection explicit
@@ -19,9 +19,9 @@
 // (the ∇u part implicit, the rest explicit)
 // with β = α_f (Model A) or 1 (Model B), α_s = α_f (Model A, or B with
 // cfdem_stress) or 1 (Model B), p̃ the modified pressure p − ρ_f g·x (spec
-// §3.5 (b)); with pressure = total, Model B adds b = (α_f − 1) g, the part of
+// §3.4 (b)); with pressure = total, Model B adds b = (α_f − 1) g, the part of
 // ρ_f α_f g that is not a gradient, and pressure() reports p̃ + ρ_f g·(x − x_ref).
-// Mass: ∂α_f/∂t + ∇·(α_f u) = 0 (spec §3.1) with ∂α_f/∂t given.
+// Mass: ∂α_f/∂t + ∇·(α_f u) = 0 (docs/theory/vans.md §3.1) with ∂α_f/∂t given.
 #pragma once
 
 #include <array>
@@ -52,7 +52,7 @@ struct VansConfig {
   double nu_f = 1e-6;     // kinematic viscosity [m^2/s]
   VansModel model = VansModel::B;
   PressureForm pressure = PressureForm::modified;
-  bool cfdem_stress = false;  // Model B with ∇·(α_f τ), CFDEMcoupling's choice (spec §3.6)
+  bool cfdem_stress = false;  // Model B with ∇·(α_f τ), CFDEMcoupling's choice (docs/theory/vans.md §3.5)
   core::Vec3 gravity{0.0, 0.0, -9.81};  // [m/s^2]
   core::Vec3 x_ref{};                   // point where total and modified pressure agree [m]
   BoundarySet bc{};
@@ -67,7 +67,7 @@ struct VansConfig {
   // number max (α_s/α_f) ν_eff Δt Σ 1/Δx² stays below this; 0 = always implicit.
   // 0.1 suits CFD-DEM water runs (viscous numbers ~1e-4). [-]
   double viscous_explicit_below = 0.0;
-  double cfl_warn = 0.5;        // log a warning (once per run) above this Courant number (spec §3.7) [-]
+  double cfl_warn = 0.5;        // log a warning (once per run) above this Courant number (docs/theory/vans.md §3.6) [-]
   double cfl_stop = 1.0;        // stop (InstabilityError) above this Courant number [-]
   double divergence_stop = 1e-6;  // stop above this max |∂α/∂t + ∇·(α u)| Δt per cell [-]
 
@@ -108,7 +108,7 @@ class VansSolver {
   grid::BlockField<double>& dalpha_dt() { return dalpha_dt_; }
   // Implicit exchange coefficient K_pf [kg m^-3 s^-1] and explicit force
   // density f_exp [N/m^3] (3 components): the fluid gets −K_pf u + f_exp,
-  // i.e. f_exp = K_pf U_s + explicit remainder (spec §4.2).
+  // i.e. f_exp = K_pf U_s + explicit remainder (docs/theory/exchange.md §7.1).
   grid::BlockField<double>& K_pf() { return K_pf_; }
   grid::BlockField<double>& f_exp() { return f_exp_; }
   grid::BlockField<double>& nu_t() { return nu_t_; }  // eddy viscosity [m^2/s]

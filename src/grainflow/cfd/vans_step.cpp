@@ -1,5 +1,5 @@
 // VansSolver::step and the field diagnostics: momentum predictor (BDF2,
-// implicit viscous + K_pf), pressure projection, commit (spec physics §3).
+// implicit viscous + K_pf), pressure projection, commit (docs/theory/vans.md §3).
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
@@ -41,7 +41,7 @@ StepReport VansSolver::step() {
   const double a2 = -omega * omega / (1.0 + omega);
   const double rho = cfg_.rho_f;
   const bool model_a = cfg_.model == VansModel::A;
-  const bool alpha_stress = model_a || cfg_.cfdem_stress;  // spec §3.6: ∇·(α τ) for A, ∇·τ for B
+  const bool alpha_stress = model_a || cfg_.cfdem_stress;  // docs/theory/vans.md §3.5: ∇·(α τ) for A, ∇·τ for B
   const int ndim = two_d_ ? 2 : 3;
   rep.dt = dt;
   // Face coefficient of the projection: u^{n+1} = u* − (β/(ρ a_f)) ∇φ,
@@ -233,7 +233,7 @@ StepReport VansSolver::step() {
           const double FE = 0.5 * (mP + mE) * area_d, FW = 0.5 * (mW + mP) * area_d;
           conv += FE * 0.5 * (uP + uE) - FW * 0.5 * (uW + uP) - uP * (FE - FW);
         }
-        // Explicit rest of the stress (spec §3.6): ∇·(α_s ν_eff (∇u)ᵀ) − ⅔ ∇(α_s ν_eff ∇·u),
+        // Explicit rest of the stress (docs/theory/vans.md §3.5): ∇·(α_s ν_eff (∇u)ᵀ) − ⅔ ∇(α_s ν_eff ∇·u),
         // with the extrapolated velocity. Zero to solver tolerance for constant
         // α_s ν_eff, so it only acts where α_f or ν_t vary.
         double st = area_d * (mu_p[n] * ((uE - uP) / wid(d, P[d]) - (2.0 / 3.0) * dv_p[n]) -

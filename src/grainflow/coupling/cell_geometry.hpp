@@ -2,7 +2,7 @@
 // interpolation: unwrapped cell indices of a coordinate (periodic images one
 // period either side), extended cell centres (periodic or mirror images) and
 // the mirror fold at non-periodic sides. Rule for ties: a point on a face
-// belongs to the cell above it (grid::Grid::locate; spec physics §5.3).
+// belongs to the cell above it (grid::Grid::locate; docs/theory/void_fraction.md §4.3).
 #pragma once
 
 #include <array>

@@ -25,13 +25,13 @@ CfdDemCoupler::CfdDemCoupler(CouplerConfig cfg, const parallel::Decomposition& d
       smoother_(decomp, comm, cfg.smoothing_length) {
   check_coupling_interval(cfg.coupling_interval, dem.dt(), fluid_ ? fluid_->config().dt : -1.0);
   if (cfg.forces.virtual_mass) {
-    // spec §10.4: the −c_VM ρ_f V_p dv_p/dt part is the DEM's added mass; it must be the same c_VM ρ_f.
+    // docs/theory/forces.md §6.5: the −c_VM ρ_f V_p dv_p/dt part is the DEM's added mass; it must be the same c_VM ρ_f.
     const double want = cfg.forces.c_vm * cfg.fluid.rho_f;
     const double have = dem.config().added_mass_density;
     if (std::abs(have - want) > 1e-12 * want)
       throw core::InputError("dem.added_mass_density", core::to_str(have), "c_VM ρ_f = " + core::to_str(want),
                              "kg/m^3", "virtual mass is on: the DEM's translational update must use m_p + c_VM ρ_f V_p "
-                             "(spec physics §10.4)");
+                             "(docs/theory/forces.md §6.5)");
   }
   const auto boxes = decomp.local_boxes(comm.rank());
   alpha_ = grid::BlockField<double>(boxes, 1, 1, 1.0);
@@ -81,7 +81,7 @@ CouplingReport CfdDemCoupler::step() {
     sm0[k][0] = sm_clock(smoother_, k == 1);
     sm0[k][1] = exchange_ ? sm_clock(exchange_->smoother(), k == 1) : 0.0;
   }
-  // 1. void fraction from the current positions (spec §4.1 step 3). The particles' stencils are kept for the
+  // 1. void fraction from the current positions (docs/theory/coupling_loop.md §10.2 step 1). The particles' stencils are kept for the
   // exchange deposits and the gather of this interval (positions do not change before the DEM steps).
   vf_.deposition().cache_stencils(p);
   struct ClearOnExit {  // also when a stage throws (fluid instability): no stale stencils after the interval
@@ -91,7 +91,7 @@ CouplingReport CfdDemCoupler::step() {
   rep.void_fraction = vf_.compute(p, alpha_, &smoother_);
   halo1_.fill(alpha_);
   lap(&StageTimes::void_fraction);
-  // 2. fluid fields at the particles (spec §7).
+  // 2. fluid fields at the particles (docs/theory/forces.md §6.1).
   if (fluid_) {
     fluid_->cell_velocity(U_);
     fluid_->pressure_gradient(grad_p_);
@@ -120,7 +120,7 @@ CouplingReport CfdDemCoupler::step() {
   }
   for (std::size_t i = 0; i < n; ++i) at_p_.alpha_f[i] = tmp_[i];
   lap(&StageTimes::interpolation);
-  // 3. force models (spec §9, §10), optional self-disturbance correction.
+  // 3. force models (docs/theory/drag.md §5, docs/theory/forces.md §6), optional self-disturbance correction.
   const SelfDisturbanceFactors* sd = nullptr;
   if (cfg_.self_disturbance_correction) {
     self_disturbance_factors(vf_.deposition(), p, cfg_.fluid.mu_f, sd_, smoother_.length());
@@ -143,7 +143,7 @@ CouplingReport CfdDemCoupler::step() {
     for (std::size_t i = 0; i < n; ++i)
       forces_.F_exchanged[i] -= (forces_.m_added[i] / dt_c_) * (p.v[i] - p.v_couple[i]);
   lap(&StageTimes::forces);
-  // 4. two-way: exchange fields and one fluid step over Δt_c (spec §4.2, §5.6).
+  // 4. two-way: exchange fields and one fluid step over Δt_c (docs/theory/exchange.md §7.1, docs/theory/void_fraction.md §4.7).
   if (fluid_ && cfg_.two_way) {
     ExchangeFields ex{fluid_->K_pf(), grid::BlockField<double>(decomp_.local_boxes(comm_.rank()), 1, 3, 0.0),
                       fluid_->f_exp()};
@@ -159,7 +159,7 @@ CouplingReport CfdDemCoupler::step() {
       const auto av = a.view(b), rv = r.view(b), an = alpha_.view(b), ap = alpha_prev_.view(b);
       grid::for_each_cell(bx, [&](int i, int j, int k) {
         av(i, j, k) = an(i, j, k);
-        rv(i, j, k) = have_prev_ ? (an(i, j, k) - ap(i, j, k)) / dt_c_ : 0.0;  // spec §5.6
+        rv(i, j, k) = have_prev_ ? (an(i, j, k) - ap(i, j, k)) / dt_c_ : 0.0;  // docs/theory/void_fraction.md §4.7
       });
     }
     lap(&StageTimes::exchange);
@@ -169,7 +169,7 @@ CouplingReport CfdDemCoupler::step() {
   }
   alpha_prev_ = alpha_;
   have_prev_ = true;
-  // 5. N DEM steps with the fluid force held (spec §4.1 step 1 of the next interval). The DEM's force
+  // 5. N DEM steps with the fluid force held (docs/theory/coupling_loop.md §10.2 step 5 of the next interval). The DEM's force
   // p.f from the last step still holds the previous interval's f_ext, and the first half kick uses it:
   // swap it for the new one, so that the interval's impulse is exactly N Δt_DEM f_ext (no half-step lag).
   for (std::size_t i = 0; i < n; ++i) {
@@ -194,7 +194,7 @@ CouplingReport CfdDemCoupler::step() {
 }
 
 void CfdDemCoupler::fluid_acceleration() {
-  // Du/Dt = ∂u/∂t + (u·∇)u of the cell-centre velocity (spec §10.4, explicit part of the virtual mass):
+  // Du/Dt = ∂u/∂t + (u·∇)u of the cell-centre velocity (docs/theory/forces.md §6.5, explicit part of the virtual mass):
   // backward difference over the last coupling interval (0 on the first one) and central differences in
   // space, one-sided at walls (U_ holds one filled ghost layer: periodic images and neighbour blocks).
   const auto& g = decomp_.grid();
@@ -228,7 +228,7 @@ void CfdDemCoupler::fluid_acceleration() {
 
 void CfdDemCoupler::implicit_response(const dem::ParticleStore& p, std::vector<core::Vec3>& f) {
   // The fluid took −K_pf,c (Û^{n+1} − Û^n)_c V_c beyond −Σ w F; its share K_p,i Σ_c w_ic (Û^{n+1} − Û^n)_c goes
-  // to particle i (spec §4.5). With smoothing, K_pf = S(Σ w K_p/V) with S self-adjoint in the volume-weighted
+  // to particle i (docs/theory/exchange.md §7.4). With smoothing, K_pf = S(Σ w K_p/V) with S self-adjoint in the volume-weighted
   // product (symmetric fluxes), so the share is gathered from S(Û^{n+1} − Û^n).
   fluid_map_->exchange_velocity(*fluid_, alpha_, dU_hat_);
   for (int b = 0; b < U_hat_.num_blocks(); ++b) {

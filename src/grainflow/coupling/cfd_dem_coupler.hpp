@@ -1,12 +1,12 @@
 // gf::coupling::CfdDemCoupler — one coupling interval of unresolved CFD-DEM
-// (spec physics §4.1, ARCHITECTURE.md data flow):
+// (docs/theory/coupling_loop.md §10.2, ARCHITECTURE.md data flow):
 //   particles → α_f (and ∂α_f/∂t) → interpolate u, α_f, ∇p to particles → force models
 //   → f_ext held on the particles → [two-way: K_pf, f_exp → fluid step] → N DEM steps.
 // One-way (no fluid solver, or two_way = false): the particles feel a fluid at rest (u = 0, ∇p̃ = 0) or the
 // solver's fields, and the fluid does not feel them. The DEM applies gravity m g; buoyancy comes from the
-// force set. The DEM holds f_ext over the interval (explicit DEM-side drag, spec §4.3 "explicit"): stable
+// force set. The DEM holds f_ext over the interval (explicit DEM-side drag, docs/theory/exchange.md §7.5 "explicit"): stable
 // for Δt_c < 2 m_p/K_p; the implicit DEM-side drag needs K_p and u@p in the DEM (not yet there).
-// Impulse balance (spec §4.5, issue 6), two-way: the fluid step comes before the DEM steps, so the held force
+// Impulse balance (docs/theory/exchange.md §7.4, issue 6), two-way: the fluid step comes before the DEM steps, so the held force
 // includes the fluid's implicit response, F_i + K_p,i Σ_c w_ic (Û^{n+1} − Û^n)_c (FluidExchangeMap), and the
 // first half kick of the interval already uses the new force; the particles then get exactly the impulse the
 // fluid's exchange term took, interval by interval (tests/cpp/coupling/test_impulse_balance.cpp).
@@ -49,7 +49,7 @@ struct CouplingReport {
 };
 
 // Time of the coupling stages, summed over the intervals since construction (or reset) [s]; the benchmark
-// bench/run coupling reads it. Smoothing (spec §8) is counted apart from the stages it sits in. Two clocks:
+// bench/run coupling reads it. Smoothing (docs/theory/exchange.md §7.6) is counted apart from the stages it sits in. Two clocks:
 // wall time, and the CPU time of the calling thread (robust on a shared machine; it misses the work of other
 // threads, so it undercounts a multi-threaded DEM).
 struct StageTimes {
@@ -97,7 +97,7 @@ class CfdDemCoupler {
  private:
   // Adds the fluid's implicit response to the held forces f of the owned particles (after the fluid step).
   void implicit_response(const dem::ParticleStore& p, std::vector<core::Vec3>& f);
-  // Du_ = Du/Dt of the cell velocity U_ (virtual mass, spec §10.4); then U_prev_ = U_.
+  // Du_ = Du/Dt of the cell velocity U_ (virtual mass, docs/theory/forces.md §6.5); then U_prev_ = U_.
   void fluid_acceleration();
 
   CouplerConfig cfg_;
@@ -114,7 +114,7 @@ class CfdDemCoupler {
   grid::BlockField<double> U_hat_, dU_hat_, dU_gather_;  // Û^n, Û^{n+1} − Û^n (ghost 1 and deposition ghosts)
   std::vector<core::Vec3> f_new_;
   CouplingTimings timings_;
-  Smoother smoother_;  // α_p smoothing (same operator as the exchange fields, spec §8)
+  Smoother smoother_;  // α_p smoothing (same operator as the exchange fields, docs/theory/exchange.md §7.6)
   grid::BlockField<double> alpha_, alpha_prev_, U_, grad_p_;
   grid::BlockField<double> U_prev_, Du_;  // virtual mass: last interval's U_ and Du/Dt (ghost 1) [m/s, m/s^2]
   bool have_prev_ = false;

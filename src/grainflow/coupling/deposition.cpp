@@ -16,7 +16,7 @@ const std::vector<std::string> kModelNames = {"centre", "divided", "trilinear", 
 
 std::array<core::Vec3, 29> make_markers() {
   // Shell radii = volume centroids of [ρ1, ρ2] and [ρ2, 1], ρ1 = (1/29)^{1/3}, ρ2 = (15/29)^{1/3}
-  // (spec physics §5.3), computed rather than typed so that all digits are right.
+  // (docs/theory/void_fraction.md §4.3), computed rather than typed so that all digits are right.
   const double r1 = std::cbrt(1.0 / 29.0), r2 = std::cbrt(15.0 / 29.0);
   const double s1 = 0.75 * (std::pow(r2, 4) - std::pow(r1, 4)) / (std::pow(r2, 3) - std::pow(r1, 3));
   const double s2 = 0.75 * (1.0 - std::pow(r2, 4)) / (1.0 - std::pow(r2, 3));
@@ -25,7 +25,7 @@ std::array<core::Vec3, 29> make_markers() {
   const double pi = 3.14159265358979323846;
   for (double s : {s1, s2}) {
     for (double th : {pi / 4, 3 * pi / 4})
-      for (double ze : {pi / 4, 3 * pi / 4, 5 * pi / 4, 7 * pi / 4})  // 8 diagonal points, spec §5.3
+      for (double ze : {pi / 4, 3 * pi / 4, 5 * pi / 4, 7 * pi / 4})  // 8 diagonal points, docs/theory/void_fraction.md §4.3
         m[k++] = {s * std::sin(th) * std::cos(ze), s * std::sin(th) * std::sin(ze), s * std::cos(th)};
     for (int d = 0; d < 3; ++d)  // 6 axis points
       for (double sg : {1.0, -1.0}) {
@@ -86,7 +86,7 @@ VoidFractionModel void_fraction_model_from_name(const std::string& name) {
     if (kModelNames[k] == name) return static_cast<VoidFractionModel>(k);
   throw core::InputError("coupling.void_fraction", "\"" + name + "\"",
                          "one of \"centre\" \"diffusion\" \"divided\" \"trilinear\"", "",
-                         "unknown void-fraction model (spec physics §5)");
+                         "unknown void-fraction model (docs/theory/void_fraction.md §4)");
 }
 
 const std::array<core::Vec3, 29>& divided_markers() {
@@ -125,7 +125,7 @@ grid::BlockField<std::int64_t> Deposition::make_field(int ncomp) const {
 void Deposition::axis_weights(int d, double x, std::vector<std::pair<int, double>>& out) const {
   out.clear();
   if (s_.model == VoidFractionModel::trilinear) {
-    // Cloud-in-cell between the two surrounding centres, spec §5.4: w = 1 − |x − x_c|/(x_c1 − x_c0).
+    // Cloud-in-cell between the two surrounding centres, docs/theory/void_fraction.md §4.4: w = 1 − |x − x_c|/(x_c1 − x_c0).
     int i0;
     double t;
     geo_.bracket(d, x, i0, t);
@@ -133,7 +133,7 @@ void Deposition::axis_weights(int d, double x, std::vector<std::pair<int, double
     out.push_back({fold(d, i0 + 1), t});
     return;
   }
-  // diffusion: Gaussian kernel w ∝ V_c exp(−|x − x_c|²/b²), spec §5.5, separable per axis:
+  // diffusion: Gaussian kernel w ∝ V_c exp(−|x − x_c|²/b²), docs/theory/void_fraction.md §4.5, separable per axis:
   // width_i exp(−(x − x_i)²/b²) for centres within 3b along the axis; mirrored images fold back.
   const double b = s_.bandwidth;
   const auto& g = decomp_.grid();
@@ -155,12 +155,12 @@ void Deposition::stencil(const core::Vec3& x, double r, std::vector<CellWeight>&
   const std::array<int, 3> c0{cell(0, x.x), cell(1, x.y), cell(2, x.z)};
   switch (s_.model) {
     case VoidFractionModel::centre:
-      out.push_back({c0, 1.0});  // spec §5.2
+      out.push_back({c0, 1.0});  // docs/theory/void_fraction.md §4.2
       return;
     case VoidFractionModel::divided: {
       const auto& ax = marker_axes();
       const int n_all = 29;
-      // Cell index of every distinct marker coordinate x_d + r_p s e_d (spec §5.3), and whether it is inside.
+      // Cell index of every distinct marker coordinate x_d + r_p s e_d (docs/theory/void_fraction.md §4.3), and whether it is inside.
       int cax[3][29];
       bool in_ax[3][29];
       for (int d = 0; d < 3; ++d)
@@ -183,8 +183,8 @@ void Deposition::stencil(const core::Vec3& x, double r, std::vector<CellWeight>&
           }
         if (!merged) out.push_back({c, 1.0});
       }
-      // centreWeight = (29 − n_found)/29 for markers outside the domain (spec §5.3); a marker on another
-      // block or rank is found (ghost cells), unlike CFDEMcoupling (spec §5.1).
+      // centreWeight = (29 − n_found)/29 for markers outside the domain (docs/theory/void_fraction.md §4.3); a marker on another
+      // block or rank is found (ghost cells), unlike CFDEMcoupling (docs/theory/void_fraction.md §4.1).
       if (n_in < n_all) {
         bool merged = false;
         for (auto& e : out)
@@ -209,7 +209,7 @@ void Deposition::stencil(const core::Vec3& x, double r, std::vector<CellWeight>&
             out.push_back({{i, j, k}, wi * wj * wk});
             sum += wi * wj * wk;
           }
-      for (auto& e : out) e.w /= sum;  // normalise: Σ_c w_ic = 1 (spec §5.1)
+      for (auto& e : out) e.w /= sum;  // normalise: Σ_c w_ic = 1 (docs/theory/void_fraction.md §4.1)
       return;
     }
   }

@@ -1,5 +1,5 @@
 // gf::coupling::Deposition — how one particle is spread over cells (the
-// void-fraction models of spec physics §5: centre, divided, trilinear,
+// void-fraction models of docs/theory/void_fraction.md §4: centre, divided, trilinear,
 // diffusion), and the exact, split-independent deposition of per-particle
 // values with that stencil: each value is rounded once to int64 fixed point,
 // distributed over the stencil so that the integers add up to it exactly,
@@ -30,7 +30,7 @@ VoidFractionModel void_fraction_model_from_name(const std::string& name);  // In
 
 struct DepositionSettings {
   VoidFractionModel model = VoidFractionModel::trilinear;
-  double bandwidth = 0.0;  // Gaussian kernel width b of `diffusion` [m] (spec §5.5: b = 2√T; default 3 d_p)
+  double bandwidth = 0.0;  // Gaussian kernel width b of `diffusion` [m] (docs/theory/void_fraction.md §4.5: b = 2√T; default 3 d_p)
   double r_max = 0.0;      // largest particle radius the run will see [m]; sizes the ghost layers
 };
 
@@ -39,7 +39,7 @@ struct CellWeight {
   double w = 0.0;                    // fraction of the particle in this cell; a stencil sums to 1
 };
 
-// The 29 marker offsets of `divided`, in units of the radius (spec §5.3).
+// The 29 marker offsets of `divided`, in units of the radius (docs/theory/void_fraction.md §4.3).
 const std::array<core::Vec3, 29>& divided_markers();
 
 class Deposition {
@@ -58,7 +58,7 @@ class Deposition {
   // Cells and weights of one particle at x (inside the domain, periodic axes wrapped) with radius r.
   // Rules: a point on a face belongs to the cell above it (grid::Grid::locate); at a non-periodic side
   // `trilinear` and `diffusion` mirror the weight back into the domain (no volume leaves it), `divided`
-  // puts a marker outside the domain into the centre cell (CFDEMcoupling centreWeight, spec §5.3).
+  // puts a marker outside the domain into the centre cell (CFDEMcoupling centreWeight, docs/theory/void_fraction.md §4.3).
   void stencil(const core::Vec3& x, double r, std::vector<CellWeight>& out) const;
 
   // A zeroed int64 field with ncomp components on this rank's blocks and ghost() layers.

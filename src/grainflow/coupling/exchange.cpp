@@ -15,7 +15,7 @@ CouplingScheme coupling_scheme_from_name(const std::string& name) {
   if (name == "explicit") return CouplingScheme::explicit_;
   if (name == "implicit") return CouplingScheme::implicit;
   throw core::InputError("coupling.coupling", "\"" + name + "\"", "one of \"explicit\" \"implicit\"", "",
-                         "unknown momentum-exchange scheme (spec physics §4.2, §4.3)");
+                         "unknown momentum-exchange scheme (docs/theory/exchange.md §7.1, §7.5)");
 }
 
 // ---- Smoother -------------------------------------------------------------------------------------
@@ -37,7 +37,7 @@ Smoother::Smoother(const parallel::Decomposition& decomp, const parallel::Comm& 
     for (int i = 0; i < decomp.grid().n(d); ++i) w = std::min(w, decomp.grid().width(d, i));
     s += 2.0 / (w * w);
   }
-  const double T = l_ * l_;  // pseudo-time T = l² (spec §8: D_smooth = l²/Δt over Δt)
+  const double T = l_ * l_;  // pseudo-time T = l² (docs/theory/exchange.md §7.6: D_smooth = l²/Δt over Δt)
   n_steps_ = std::max(1, static_cast<int>(std::ceil(T * s / 0.9)));
   dtau_ = T / n_steps_;
 }
@@ -138,7 +138,7 @@ void Exchange::compute(const dem::ParticleStore& p, const std::vector<double>& K
       for (int n = 0; n < 7; ++n) d(i, j, k, n) = parallel::from_fixed(s(i, j, k, n), units[n]) / V;
     });
   }
-  smoother_.apply(dens_);  // spec §8: smooth the summed quantities, then form K_pf and U_s from them
+  smoother_.apply(dens_);  // docs/theory/exchange.md §7.6: smooth the summed quantities, then form K_pf and U_s from them
   for (int b = 0; b < dens_.num_blocks(); ++b) {
     const auto d = dens_.view(b);
     const auto K = out.K_pf.view(b);
@@ -151,17 +151,17 @@ void Exchange::compute(const dem::ParticleStore& p, const std::vector<double>& K
       const double sK = d(i, j, k, 0);
       for (int c = 0; c < 3; ++c) {
         const double sKv = d(i, j, k, 1 + c), sF = d(i, j, k, 4 + c);
-        Us(i, j, k, c) = sK > 0.0 ? sKv / sK : 0.0;  // U_s = Σ w K v / Σ w K, spec §4.2
-        double f = scheme_ == CouplingScheme::implicit ? -(sF - U(i, j, k, c) * sK)  // −(1/V) Σ w [F − K_p U_c], spec §4.2
+        Us(i, j, k, c) = sK > 0.0 ? sKv / sK : 0.0;  // U_s = Σ w K v / Σ w K, docs/theory/exchange.md §7.1
+        double f = scheme_ == CouplingScheme::implicit ? -(sF - U(i, j, k, c) * sK)  // −(1/V) Σ w [F − K_p U_c], docs/theory/exchange.md §7.1
                                                          : -sF;  // explicitCouple: −(1/V) Σ w F
         if (share) {
-          // The fluid applies φ V f (faces at walls take no source): scale up, so it gets V f (spec §4.5).
+          // The fluid applies φ V f (faces at walls take no source): scale up, so it gets V f (docs/theory/exchange.md §7.4).
           const double s = phi(i, j, k, c);
           f = s > 0.0 ? f / s : 0.0;
         }
         fe(i, j, k, c) = f;
       }
-      K(i, j, k) = scheme_ == CouplingScheme::implicit ? sK : 0.0;  // K_pf = (1/V) Σ w K_p, spec §4.2
+      K(i, j, k) = scheme_ == CouplingScheme::implicit ? sK : 0.0;  // K_pf = (1/V) Σ w K_p, docs/theory/exchange.md §7.1
     });
   }
 }

@@ -1,11 +1,11 @@
 // gf::coupling::Exchange — per-particle drag coefficients and exchanged forces
-// turned into the fluid's cell fields (spec physics §4.2), with the same
+// turned into the fluid's cell fields (docs/theory/exchange.md §7.1), with the same
 // stencil as the void fraction (deposition.hpp), so the exchange is exactly
 // conservative:  K_pf = (1/V_c) Σ w K_p,  U_s = Σ w K_p v / Σ w K_p,
 //   f_exp = −(1/V_c) Σ w [F − K_p U_c]   (the VansSolver input: the fluid
 // gets −K_pf u + f_exp, so at u = U_c its source is −(1/V_c) Σ w F).
 // Explicit coupling: K_pf = 0 and f_exp = −(1/V_c) Σ w F. Optional smoothing
-// (spec §8): the summed densities Σ w K_p/V, Σ w K_p v/V and Σ w F/V are
+// (docs/theory/exchange.md §7.6): the summed densities Σ w K_p/V, Σ w K_p v/V and Σ w F/V are
 // diffused conservatively before K_pf, U_s and f_exp are formed, so K_pf
 // stays centred on its particles (no ring artefact).
 // Docs: docs/models/forces/exchange.md.
@@ -22,7 +22,7 @@ namespace gf::coupling {
 enum class CouplingScheme { explicit_, implicit };
 CouplingScheme coupling_scheme_from_name(const std::string& name);  // "explicit" | "implicit"
 
-// Conservative diffusion of cell densities (spec §8, Eq. 4.12 ∂Θ/∂τ = ∇²Θ up to τ = T = l², i.e. the
+// Conservative diffusion of cell densities (docs/theory/exchange.md §7.6, Eq. 4.12 ∂Θ/∂τ = ∇²Θ up to τ = T = l², i.e. the
 // dissertation's D_smooth = l²/Δt over one interval): explicit flux-form steps, zero flux through
 // non-periodic sides, so Σ_c Θ_c V_c is kept to round-off; its kernel is the Gaussian exp(−r²/(4 l²)).
 // Deterministic cell by cell, hence the same for any split. f: this rank's local boxes, ghost ≥ 1.
@@ -71,7 +71,7 @@ class Exchange {
   void compute(const dem::ParticleStore& p, const std::vector<double>& K_p, const std::vector<core::Vec3>& F,
                const grid::BlockField<double>& U_cell, ExchangeFields& out,
                const grid::BlockField<double>* share = nullptr);
-  // The smoother applied to the summed fields (spec §8); its transpose applies to gathers from them.
+  // The smoother applied to the summed fields (docs/theory/exchange.md §7.6); its transpose applies to gathers from them.
   const Smoother& smoother() const { return smoother_; }
   // Σ_c V_c (S_F,c), the deposited total exchanged force on this rank's cells after compute() [N]
   // (equals Σ_i F_i to fixed-point resolution, before any smoothing).

@@ -26,7 +26,7 @@ const std::vector<std::string>& planned_force_names() { return kPlannedForceName
 
 std::vector<std::string> default_forces(cfd::VansModel model, cfd::PressureForm pressure, bool buoyancy) {
   if (!buoyancy) return {"drag"};
-  if (model == cfd::VansModel::B) return {"drag", "buoyancy"};  // spec §3.5: B, either pressure
+  if (model == cfd::VansModel::B) return {"drag", "buoyancy"};  // docs/theory/vans.md §3.4: B, either pressure
   if (pressure == cfd::PressureForm::modified) return {"drag", "pressure_gradient", "viscous", "buoyancy"};
   return {"drag", "pressure_gradient", "viscous"};  // A, total p: buoyancy is inside −V_p ∇p
 }
@@ -36,7 +36,7 @@ ForceSet make_force_set(cfd::VansModel model, cfd::PressureForm pressure, const 
   const std::string key = "coupling.forces", val = list(forces);
   if (!buoyancy && !legacy_no_buoyancy)
     throw core::InputError("coupling.buoyancy", "false", "true", "",
-                           "switching buoyancy off is not physical (spec physics §3.5) and is only allowed to "
+                           "switching buoyancy off is not physical (docs/theory/vans.md §3.4) and is only allowed to "
                            "reproduce the dissertation: set coupling.legacy_no_buoyancy = true as well");
   for (const auto& f : forces) {
     if (std::find(kPlannedForceNames.begin(), kPlannedForceNames.end(), f) != kPlannedForceNames.end())
@@ -57,7 +57,7 @@ ForceSet make_force_set(cfd::VansModel model, cfd::PressureForm pressure, const 
       throw core::InputError(key, val, list(need) + " plus optional extras", "",
                              "inconsistent force set for vans_model = \"B\": remove " + list(bad) +
                                  "; Model B already contains the pressure-gradient and viscous forces in the drag "
-                                 "divided by α_f (spec physics §3.4, §3.5)");
+                                 "divided by α_f (docs/theory/vans.md §3.3, §3.4)");
   }
   if (buoyancy) {
     std::vector<std::string> missing;
@@ -67,11 +67,11 @@ ForceSet make_force_set(cfd::VansModel model, cfd::PressureForm pressure, const 
       throw core::InputError(key, val, list(need) + " plus optional extras", "",
                              std::string("inconsistent force set for vans_model = \"") + model_name(model) +
                                  "\" with " + pressure_name(pressure) + " pressure: missing " + list(missing) +
-                                 "; this model needs " + list(need) + " (spec physics §3.5, consistent force sets)");
+                                 "; this model needs " + list(need) + " (docs/theory/vans.md §3.4, consistent force sets)");
     if (model == cfd::VansModel::A && pressure == cfd::PressureForm::total && has(forces, "buoyancy"))
       throw core::InputError(key, val, list(need) + " plus optional extras", "",
                              "inconsistent force set for vans_model = \"A\" with total pressure: remove buoyancy, it "
-                             "is already inside the pressure-gradient force −V_p∇p (spec physics §3.5; it would be "
+                             "is already inside the pressure-gradient force −V_p∇p (docs/theory/vans.md §3.4; it would be "
                              "counted twice)");
   } else {
     if (has(forces, "buoyancy"))

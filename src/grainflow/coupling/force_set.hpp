@@ -1,5 +1,5 @@
 // gf::coupling::ForceSet — which fluid–particle forces act, checked against
-// the consistent force sets of spec physics §3.5 for the VANS model type
+// the consistent force sets of docs/theory/vans.md §3.4 for the VANS model type
 // (A/B) and pressure formulation (modified p̃ / total p). These rules live
 // only here: `grainflow check` builds the engine configuration and so reports
 // them as `run` does. Buoyancy cannot be dropped silently: buoyancy = false
@@ -30,11 +30,11 @@ struct ForceSet {
   cfd::PressureForm pressure = cfd::PressureForm::modified;
   bool legacy_no_buoyancy = false;  // the dissertation's drag-only runs (warned, reported)
 
-  // Is the buoyancy part of the fluid exchange? Only for Model B with total pressure (spec §3.4, §4.5).
+  // Is the buoyancy part of the fluid exchange? Only for Model B with total pressure (docs/theory/vans.md §3.3, docs/theory/exchange.md §7.4).
   bool buoyancy_exchanged() const { return model == cfd::VansModel::B && pressure == cfd::PressureForm::total; }
 };
 
-// The forces a model needs when `forces` is not given (spec §3.5 table; schema default).
+// The forces a model needs when `forces` is not given (docs/theory/vans.md §3.4 table; schema default).
 std::vector<std::string> default_forces(cfd::VansModel model, cfd::PressureForm pressure, bool buoyancy);
 
 // Build and check a force set. Throws core::InputError("coupling.forces" or "coupling.buoyancy") naming the

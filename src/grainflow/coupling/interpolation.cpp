@@ -42,7 +42,7 @@ double Interpolator::at(grid::FieldView<const double> f, const core::Vec3& x, in
     lo[d] = geo_.fold(d, i0[d]);  // zero gradient at walls: the mirror image is the first cell itself
     hi[d] = geo_.fold(d, i0[d] + 1);
   }
-  // Trilinear blend of the 8 surrounding centres, spec §7 (same weights as the trilinear void fraction, §5.4).
+  // Trilinear blend of the 8 surrounding centres, docs/theory/forces.md §6.1 (same weights as the trilinear void fraction, §5.4).
   double v = 0.0;
   for (int kk = 0; kk < 2; ++kk)
     for (int jj = 0; jj < 2; ++jj)
@@ -69,8 +69,8 @@ void Interpolator::to_particles(const dem::ParticleStore& p, const std::vector<c
   for (int i = 0; i < p.n_local; ++i) {
     const core::Vec3 x = decomp_.wrap(p.x[i]);  // the DEM wraps lazily
     const int b = local_block_of(x);
-    // Corner cells and trilinear weights of the 8 surrounding centres, spec §7 (the weights of the trilinear
-    // void fraction, §5.4); zero gradient at walls (the mirror image is the first cell itself).
+    // Corner cells and trilinear weights of the 8 surrounding centres, docs/theory/forces.md §6.1 (the weights of the trilinear
+    // void fraction, void_fraction.md §4.4); zero gradient at walls (the mirror image is the first cell itself).
     int cell[8][3];
     double w[8];
     int nw = 8;

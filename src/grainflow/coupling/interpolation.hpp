@@ -1,5 +1,5 @@
 // gf::coupling::Interpolator — cell-centred fluid fields (u, α_f, ∇p, ∇·τ)
-// at particle centres (spec physics §7): `none` takes the value of the cell
+// at particle centres (docs/theory/forces.md §6.1): `none` takes the value of the cell
 // holding the centre, `trilinear` blends the 8 surrounding cell centres and is
 // continuous across faces. At a non-periodic side the missing neighbour is the
 // mirror image of the first cell (zero gradient), the same fold as the

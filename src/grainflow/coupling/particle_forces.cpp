@@ -37,7 +37,7 @@ void drag_loop(const dem::ParticleStore& p, const FluidAtParticles& fl, bool mod
       };
       u = p.v[i] + undisturbed_slip(w_d, 1.0, KG, nullptr, V_p * sd->g[i] / 3.0);
     }
-    const double K = K_of(core::norm(u - p.v[i]));  // K^A, or K^B = K^A/α_f (spec §9.1)
+    const double K = K_of(core::norm(u - p.v[i]));  // K^A, or K^B = K^A/α_f (docs/theory/drag.md §5.1)
     out.K_p[i] = K;
     out.alpha_used[i] = Law::alpha(alpha);
     out.u_seen[i] = u;
@@ -131,17 +131,17 @@ void evaluate_particle_forces(const dem::ParticleStore& p, const FluidAtParticle
     const double r = p.radius[i];
     const double V_p = 4.0 / 3.0 * drag::kPi * r * r * r;
     core::Vec3 loc{};
-    if (fs.pressure_gradient) {  // spec §10.2; own Stokeslet ∇p removed when corrected
+    if (fs.pressure_gradient) {  // docs/theory/forces.md §6.3; own Stokeslet ∇p removed when corrected
       const core::Vec3 gp = (sd && sd->fluid_disturbed) ? undisturbed_grad_p(fl.grad_p[i], out.F_exchanged[i], sd->g[i]) : fl.grad_p[i];
       loc += pressure_gradient_force(V_p, gp);
     }
-    if (fs.viscous) loc += viscous_force(V_p, fl.div_tau[i]);                     // spec §10.3
-    if (fs.buoyancy) {                                                             // spec §10.1, §3.5
+    if (fs.viscous) loc += viscous_force(V_p, fl.div_tau[i]);                     // docs/theory/forces.md §6.4
+    if (fs.buoyancy) {                                                             // docs/theory/forces.md §6.2, docs/theory/vans.md §3.4
       const core::Vec3 Fb = archimedes_force(fp.rho_f, V_p, fp.g);
-      if (buoy_exch) out.F_exchanged[i] += Fb;  // Model B, total p: part of F^B_pf (spec §3.4)
+      if (buoy_exch) out.F_exchanged[i] += Fb;  // Model B, total p: part of F^B_pf (docs/theory/vans.md §3.3)
       else loc += Fb;
     }
-    if (fs.virtual_mass) {  // spec §10.4: explicit Du/Dt part exchanged, −dv/dt part as added mass
+    if (fs.virtual_mass) {  // docs/theory/forces.md §6.5: explicit Du/Dt part exchanged, −dv/dt part as added mass
       out.F_exchanged[i] += virtual_mass_explicit(fs.c_vm, fp.rho_f, V_p, fl.Du_Dt[i]);
       out.m_added[i] = added_mass(fs.c_vm, fp.rho_f, V_p);
     }

@@ -2,7 +2,7 @@
 // templated loop), pressure gradient, viscous, Archimedes and virtual mass per
 // the ForceSet, split into the part exchanged with the fluid (drag, virtual
 // mass, and buoyancy for Model B with total pressure) and the part that has no
-// fluid counterpart (−V_p∇p, V_p∇·τ, Archimedes), spec physics §3.5, §4.5.
+// fluid counterpart (−V_p∇p, V_p∇·τ, Archimedes), docs/theory/vans.md §3.4, docs/theory/exchange.md §7.4.
 // Docs: docs/models/forces/force_sets.md.
 #pragma once
 

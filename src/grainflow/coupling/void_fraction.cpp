@@ -61,7 +61,7 @@ VoidFractionReport VoidFraction::compute(const dem::ParticleStore& p, grid::Bloc
         ap(i, j, k) = parallel::from_fixed(v(i, j, k), vol_unit_) / g.cell_volume(i, j, k);
       });
     }
-    smoother->apply(alpha_p_);  // conservative: Σ α_p V_c kept to round-off (spec §8)
+    smoother->apply(alpha_p_);  // conservative: Σ α_p V_c kept to round-off (docs/theory/exchange.md §7.6)
   }
   for (int b = 0; b < alpha.num_blocks(); ++b) {
     const auto a = alpha.view(b);
@@ -70,10 +70,10 @@ VoidFractionReport VoidFraction::compute(const dem::ParticleStore& p, grid::Bloc
     grid::for_each_cell_in_order(bx, [&](int i, int j, int k) {
       const double Vc = g.cell_volume(i, j, k);
       const double Vp = smooth ? alpha_p_.view(b)(i, j, k) * Vc : parallel::from_fixed(v(i, j, k), vol_unit_);
-      const double af = 1.0 - Vp / Vc;  // spec §5.1
+      const double af = 1.0 - Vp / Vc;  // docs/theory/void_fraction.md §4.1
       rep.particle_volume += Vp;
       rep.alpha_min_seen = std::min(rep.alpha_min_seen, af);
-      if (af < alpha_min_) {  // floor; the excess is lost and reported (spec §5.1)
+      if (af < alpha_min_) {  // floor; the excess is lost and reported (docs/theory/void_fraction.md §4.1)
         rep.lost_volume += (alpha_min_ - af) * Vc;
         ++rep.clipped_cells;
         a(i, j, k) = alpha_min_;
@@ -93,7 +93,7 @@ void VoidFraction::mean_particle_velocity(const dem::ParticleStore& p, grid::Blo
     const double r = p.radius[i];
     const double Vp = 4.0 / 3.0 * 3.14159265358979323846 * r * r * r;
     values_[4 * i] = Vp;
-    for (int d = 0; d < 3; ++d) values_[4 * i + 1 + d] = Vp * p.v[i][d];  // V_p v, spec §6 (dense)
+    for (int d = 0; d < 3; ++d) values_[4 * i + 1 + d] = Vp * p.v[i][d];  // V_p v, docs/theory/exchange.md §7.7 (dense)
   }
   // Units: the cell volume, and cell volume × 1 m/s for V v (velocities O(1) m/s; range ±8e6 m/s).
   dep_.deposit(p, values_, {vol_unit_, vol_unit_, vol_unit_, vol_unit_}, mom_);
@@ -118,7 +118,7 @@ void void_fraction_rate(const grid::BlockField<double>& alpha_prev, const grid::
     const auto a1 = alpha_next.view(b);
     const auto& bx = rate.box(b);
     grid::for_each_cell(bx, [&](int i, int j, int k) {
-      r(i, j, k) = (a1(i, j, k) - a0(i, j, k)) / dt_c;  // spec §5.6
+      r(i, j, k) = (a1(i, j, k) - a0(i, j, k)) / dt_c;  // docs/theory/void_fraction.md §4.7
     });
   }
 }

@@ -96,7 +96,7 @@ void batch_kernel(const BatchInput& in, PairBatch& b, int nb, const PairMaterial
     const double r2 = norm2(d);
     const double rsum = b.ri[l] + b.rj[l];
     const double dist = std::sqrt(r2);
-    const double delta = rsum - dist;               // §1.2
+    const double delta = rsum - dist;               // docs/theory/contact.md §1.1
     const Vec3 n = d * (1.0 / dist);
     const double c_i = b.ri[l] - 0.5 * delta, c_j = b.rj[l] - 0.5 * delta;
     // max(1/r_i, 1/r_j) is 1/min(r_i, r_j) exactly (rounded division is
@@ -155,7 +155,7 @@ void run_batch(const BatchInput& in, int nb, const PairMaterial& pm0, const Cont
   }
   if (!update) {
     batch_kernel<kRoll, kCap, false, kUniform>(in, b, nb, pm0, fl, dt);
-    return;  // set-up evaluation: histories are not kept (§1.5 step 2)
+    return;  // set-up evaluation: histories are not kept (docs/theory/contact.md §1.4)
   }
   batch_kernel<kRoll, kCap, true, kUniform>(in, b, nb, pm0, fl, dt);
   for (int l = 0; l < nb; ++l) {
@@ -178,7 +178,7 @@ void run_scalar(const BatchInput& in, const int* touch, int nb, const ContactFla
     const double r2 = norm2(d);
     const double rsum = in.rad[i] + in.rad[j];
     const double dist = std::sqrt(r2);
-    const double delta = rsum - dist;  // §1.2
+    const double delta = rsum - dist;  // docs/theory/contact.md §1.1
     const Vec3 n = d * (1.0 / dist);
     const double c_i = in.rad[i] - 0.5 * delta, c_j = in.rad[j] - 0.5 * delta;
     b.k[l] = k; b.i[l] = i; b.j[l] = j;
@@ -286,7 +286,7 @@ void DemSolver::force_loop(bool update) {
       max_ov = std::max(max_ov, b.ratio[l]);
     }
   };
-  // Which pairs touch (§1.2: δ_n > 0): branch-free compaction of their
+  // Which pairs touch (docs/theory/contact.md §1.1: δ_n > 0): branch-free compaction of their
   // indices into touch (about half of the Verlet pairs of a packing are
   // open at any time, a branch would be mispredicted).
   auto find_touching = [&] {
@@ -436,7 +436,7 @@ void DemSolver::force_loop(bool update) {
     }
     n_contacts += nc;
   }
-  // history_lifetime = contact: an open pair forgets its history (§1.5 step
+  // history_lifetime = contact: an open pair forgets its history (docs/theory/contact.md §1.4 step
   // 6). until_rebuild (LIGGGHTS 3.8, README F5): the history stays until the
   // next rebuild drops it (NeighborList::save_histories).
   list_.close_evaluation(touch, n_touch, cfg_.contact.history_lifetime == HistoryLifetime::contact);

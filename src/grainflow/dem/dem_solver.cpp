@@ -110,7 +110,7 @@ void DemSolver::check_input() {
     throw InputError("particles.id", std::to_string(*dup), "unique global ids", "-");
 }
 
-// Spec physics.md §1.8: Δt ≤ 0.2 min(Δt_R, t_H) for the particle with the
+// docs/theory/integration.md §2.4: Δt ≤ 0.2 min(Δt_R, t_H) for the particle with the
 // smallest bound; Δt_R (Li, Xu & Thornton 2005) and t_H for identical spheres
 // (m* = m/2, R* = r/2, E* = E/(2(1 − ν²))) at v_impact.
 void DemSolver::check_time_step() {
@@ -143,7 +143,7 @@ void DemSolver::check_time_step() {
   std::ostringstream why;
   why << "the DEM step must stay below 20 % of min(Rayleigh time " << dt_rayleigh_ << " s, Hertz time " << t_hertz_
       << " s at v_impact = " << cfg_.v_impact
-      << " m/s) of the smallest particle (spec physics.md §1.8), so that every contact is resolved by enough steps";
+      << " m/s) of the smallest particle (docs/theory/integration.md §2.4), so that every contact is resolved by enough steps";
   if (bound == gbound && type_at >= 0) why << " (radius " << r_at << " m, type " << type_at << ")";
   if (!cfg_.allow_large_dt) {
     why << "; set allow_large_dt = true only for runs without contacts";
@@ -161,7 +161,7 @@ void DemSolver::setup() {
   for (int i = 0; i < p_.n_local; ++i)
     if (!(p_.flags[i] & kNoContacts)) r_min = std::min(r_min, p_.radius[i]);
   r_min = comm_.min(r_min);
-  // Spec §2.2 leaves the skin open: 0.5 × the smallest radius (documented in hertz.md).
+  // docs/theory/integration.md §2.3 leaves the skin open: 0.5 × the smallest radius (documented in hertz.md).
   skin_ = cfg_.skin ? *cfg_.skin : (r_min < 1e299 ? 0.5 * r_min : 1e-3);
   if (close_cutoff_ > skin_)
     throw InputError("coupling.close_pair_cutoff", to_str(close_cutoff_), "<= dem.skin = " + to_str(skin_), "m",
@@ -170,7 +170,7 @@ void DemSolver::setup() {
   walls_.lock();
   update_walls(time());
   rebuild();
-  compute_forces(false);  // set-up evaluation: no history update (§1.5 step 2)
+  compute_forces(false);  // set-up evaluation: no history update (contact.md §1.4)
   ready_ = true;
 }
 
@@ -206,7 +206,7 @@ void DemSolver::save_histories() {
 }
 
 // Particles whose centre left this rank's blocks go to their new owner with
-// their history slots (spec physics.md §2.1 step 3), the owned particles are
+// their history slots (docs/theory/integration.md §2.2 step 3), the owned particles are
 // sorted by cell, the ghosts rebuilt, and the lists read the histories back.
 void DemSolver::relayout() {
   p_.clear_ghosts();
@@ -227,7 +227,7 @@ void DemSolver::build_lists() {
   integrator_.refresh(p_);
 }
 
-// The removing boundary (case-column-collapse §4 step 1): an owned particle
+// The removing boundary (docs/collapse.md §4 step 1): an owned particle
 // whose centre lies beyond a remove_outside face is deleted with its history.
 void DemSolver::remove_escaped() {
   bool any_face = false;
@@ -317,7 +317,7 @@ void DemSolver::change_particles(ParticleChange c) {
     for (int i = 0; i < p_.n_local - a.n_local; ++i) check_particle(i);
   check_time_step();
   relayout();
-  compute_forces(false);  // as in setup(): forces of the new state, no history update (§1.5 step 2)
+  compute_forces(false);  // as in setup(): forces of the new state, no history update (contact.md §1.4)
 }
 
 // Threads of the particle loops of the step (as the contact loop; serial below
@@ -334,16 +334,16 @@ int DemSolver::loop_threads() const {
 // This rank's part of the rebuild decision (no communication): an owned
 // particle or a wall moved more than skin/2 since the last rebuild.
 bool DemSolver::need_rebuild_local() const {
-  const double lim2 = 0.25 * skin_ * skin_;  // moved more than skin/2 (spec §2.2)
+  const double lim2 = 0.25 * skin_ * skin_;  // moved more than skin/2 (docs/theory/integration.md §2.3)
   return list_.moved_beyond(p_, lim2, loop_threads()) || walls_.moved_beyond(lim2);
 }
 
 void DemSolver::step() {
   if (!ready_) throw core::Error("DemSolver::step called before setup() or load_state()");
-  integrator_.half_kick(p_, true, loop_threads());   // §2.1 steps 1 and 2
+  integrator_.half_kick(p_, true, loop_threads());   // §2 steps 1 and 2
   ++step_;
   update_walls(time());
-  // §2.1 step 3. On several ranks the ghost update and the (global) rebuild
+  // §2 step 3. On several ranks the ghost update and the (global) rebuild
   // decision travel in one communication round; on a rebuild step the updated
   // ghosts are discarded, rebuild() makes them anew from the owned particles.
   if (force_rebuild_) {
@@ -352,8 +352,8 @@ void DemSolver::step() {
   } else if (ghosts_.update(p_, need_rebuild_local())) {
     rebuild();
   }
-  compute_forces(true);                              // §2.1 step 4
-  integrator_.half_kick(p_, false, loop_threads());  // §2.1 step 5
+  compute_forces(true);                              // §2 step 4
+  integrator_.half_kick(p_, false, loop_threads());  // §2 step 5
 }
 
 KineticEnergy DemSolver::kinetic_energy() const {

@@ -3,7 +3,7 @@
 // tangential history rolling_friction epsd2`), walls with prescribed motion,
 // velocity-Verlet integration as LIGGGHTS `fix nve/sphere`, binned Verlet
 // lists with a skin, periodic images and MPI neighbours as ghosts.
-// Equations: spec physics.md §1, §2; docs/models/contact/hertz.md,
+// Equations: docs/theory/contact.md §1, docs/theory/integration.md §2; docs/models/contact/hertz.md,
 // docs/models/rolling/*.md.
 //
 // The solver orchestrates rooms with one job each (docs/decisions/0006):
@@ -52,7 +52,7 @@ namespace gf::dem {
 struct DemConfig {                 // [dem] and [[materials]], [[material_pairs]]
   double dt = 1e-6;                // [dem] dt [s]
   Vec3 gravity{0.0, 0.0, -9.81};   // [dem] gravity [m/s^2]
-  std::optional<double> skin;      // [dem] skin [m]; unset: 0.5 × smallest radius (spec §2.2)
+  std::optional<double> skin;      // [dem] skin [m]; unset: 0.5 × smallest radius (docs/theory/integration.md §2.3)
   ContactOptions contact;          // [dem] rolling_friction, tangential_damping, limit_force, coulomb_cap,
                                    //       frozen_mass, eta_r
   Materials materials;
@@ -66,10 +66,10 @@ struct DemConfig {                 // [dem] and [[materials]], [[material_pairs]
   // than they save.
   int threads = 1;
   // [domain] remove_outside: the non-periodic faces (x−, x+, y−, y+, z−, z+) through which a particle that
-  // leaves the domain is deleted at the next list rebuild instead of stopping the run (the spec's removing
-  // boundary, case-column-collapse §4 step 1).
+  // leaves the domain is deleted at the next list rebuild instead of stopping the run (the reference study's removing
+  // boundary, docs/collapse.md §4 step 1).
   std::array<bool, 6> remove_outside{};
-  // c_VM ρ_f: added (virtual) mass per particle volume [kg/m^3] (spec physics §10.4). The translational update
+  // c_VM ρ_f: added (virtual) mass per particle volume [kg/m^3] (docs/theory/forces.md §6.5). The translational update
   // divides by m_p + c_VM ρ_f V_p (the −dv/dt part of the virtual-mass force, implicit); gravity, the contact
   // dashpots and the kinetic-energy diagnostics keep m_p. Set by the coupling when virtual_mass is on.
   double added_mass_density = 0.0;
@@ -120,7 +120,7 @@ class DemSolver {
                     bool two_sided = false, WallMotion motion = {});
   const std::vector<Wall>& walls() const { return walls_.walls(); }
 
-  // Checks input and the time step (spec §1.8), builds the lists and
+  // Checks input and the time step (docs/theory/integration.md §2.4), builds the lists and
   // evaluates the initial forces without history update.
   void setup();
   void step();
@@ -130,7 +130,7 @@ class DemSolver {
   std::int64_t step_count() const { return step_; }
   double dt() const { return cfg_.dt; }
   double skin() const { return skin_; }  // [m]
-  // Time-step bounds of the smallest-bound particle (spec §1.8), global.
+  // Time-step bounds of the smallest-bound particle (docs/theory/integration.md §2.4), global.
   double rayleigh_time() const { return dt_rayleigh_; }  // Δt_R [s]
   double hertz_time() const { return t_hertz_; }         // t_H at v_impact [s]
 
@@ -164,10 +164,10 @@ class DemSolver {
   // flags), owned particles to append (`added` holds no ghosts; a particle is kept by the rank whose block
   // holds it after migration). After setup() the touching pairs that remain keep their histories, the lists
   // are rebuilt and the forces re-evaluated without history update, as in setup(); the time step is
-  // re-checked for the new particles. Packing preparation: insert, delete, freeze (case-column-collapse §4).
+  // re-checked for the new particles. Packing preparation: insert, delete, freeze (docs/collapse.md §4).
   // `types` (size n_local, or empty) changes materials; the mass follows the new density. `radii` (size
   // n_local, or empty; [m], > 0) changes sizes, the mass following the volume (the dissertation's marker
-  // layers of the slow case, case-column-collapse §4 step 8); `tags` (size n_local, or empty) sets the
+  // layers of the slow case, docs/collapse.md §4 step 8); `tags` (size n_local, or empty) sets the
   // user labels (ParticleStore::tag), which have no effect on the physics.
   struct ParticleChange {
     std::vector<int> types;

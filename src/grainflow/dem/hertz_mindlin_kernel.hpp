@@ -1,7 +1,7 @@
 // Hertz–Mindlin contact with Tsuji-type damping, tangential history spring and
 // Coulomb slider, as LIGGGHTS `pair gran model hertz tangential history`
 // (limitForce off by default, history updated once per step).
-// Equations: spec physics.md §1.2, §1.4, §1.5, §1.7; docs/models/contact/hertz.md.
+// Equations: docs/theory/contact.md §1.1, §1.3, §1.4, §1.8; docs/models/contact/hertz.md.
 // Host/device code: stateless inline functions on plain numbers, no I/O, no
 // allocation, no exceptions (STYLE.md §1.2, §3.4). Rolling resistance lives in
 // rolling_kernel.hpp; contact_kernel() below combines both for one contact.
@@ -30,7 +30,7 @@ enum class FrozenMass { real = 0, infinite = 1 };
 // contact opens. until_rebuild: LIGGGHTS 3.8 (README F5): kept until the next
 // neighbour-list rebuild, so a pair that re-touches before it starts from the
 // stale history; at a rebuild only pairs touching at the last force
-// evaluation keep theirs. contact: physics.md §1.5 step 6 / §1.6, reset as
+// evaluation keep theirs. contact: docs/theory/contact.md §1.10 / §1.5, reset as
 // soon as the contact opens. Wall histories are reset on separation in both.
 enum class HistoryLifetime { until_rebuild = 0, contact = 1 };
 
@@ -38,25 +38,25 @@ enum class HistoryLifetime { until_rebuild = 0, contact = 1 };
 // templated on the rolling model and the cap, the rest are multipliers).
 struct ContactOptions {
   RollingModel rolling = RollingModel::epsd2;  // [dem] rolling_friction
-  bool limit_force = false;                    // [dem] limit_force: clip F_n >= 0 (§1.4)
-  bool tangential_damping = true;              // [dem] tangential_damping (§1.5)
-  CoulombCap coulomb_cap = CoulombCap::spring; // [dem] coulomb_cap (§1.5)
-  bool torsion_torque = false;                 // keep the normal part of ω_rel in rolling (§1.6)
-  FrozenMass frozen_mass = FrozenMass::real;   // [dem] frozen_mass (§1.7)
+  bool limit_force = false;                    // [dem] limit_force: clip F_n >= 0 (§1.3)
+  bool tangential_damping = true;              // [dem] tangential_damping (§1.4)
+  CoulombCap coulomb_cap = CoulombCap::spring; // [dem] coulomb_cap (§1.4)
+  bool torsion_torque = false;                 // keep the normal part of ω_rel in rolling (§1.5)
+  FrozenMass frozen_mass = FrozenMass::real;   // [dem] frozen_mass (§1.8)
   HistoryLifetime history_lifetime = HistoryLifetime::until_rebuild;  // [dem] history_lifetime (README F5)
-  double eta_r = 0.3;                          // [dem] eta_r, EPSD rolling damping ratio [-] (§1.6)
+  double eta_r = 0.3;                          // [dem] eta_r, EPSD rolling damping ratio [-] (§1.5)
 };
 
-// Constants of one type pair, mixed once at set-up (§1.2, §1.3).
+// Constants of one type pair, mixed once at set-up (§1.1, §1.2).
 struct PairMaterial {
   double E_eff = 0.0;      // E* [Pa]
   double G_eff = 0.0;      // G* [Pa]
-  double beta_e = 0.0;     // ln e / sqrt(ln² e + π²) [-], ≤ 0 (§1.4)
+  double beta_e = 0.0;     // ln e / sqrt(ln² e + π²) [-], ≤ 0 (§1.3)
   double mu_s = 0.0;       // sliding friction [-]
   double mu_r = 0.0;       // rolling friction [-]
   double kt_over_kn = 0.0; // 8 G* / ((4/3) E*) [-]: k_t = kt_over_kn · k_n
   double gt_over_gn = 0.0; // sqrt(8 G* / (2 E*)) [-] (reference; the kernel evaluates γ_t directly)
-  // Products of the leading factors of §1.4/§1.5, formed once; the kernel
+  // Products of the leading factors of §1.3/§1.4, formed once; the kernel
   // multiplies them by sqrt(R* δ_n) etc. in the same left-to-right order as
   // the written formulas, so results are bitwise those of the formulas.
   double kn_coef = 0.0;    // (4/3) E* [Pa]
@@ -74,7 +74,7 @@ GF_HD GF_DEM_KERNEL Vec3 select(bool c, const Vec3& a, const Vec3& b) {
 inline constexpr double kSqrtFiveSixths = 0.91287092917527685576;  // sqrt(5/6)
 inline constexpr double kPi = 3.14159265358979323846;
 
-// β_e of §1.4 from the restitution coefficient e in (0, 1].
+// β_e of §1.3 from the restitution coefficient e in (0, 1].
 inline double restitution_beta(double e) {
   const double l = std::log(e);
   return l / std::sqrt(l * l + kPi * kPi);
@@ -83,8 +83,8 @@ inline double restitution_beta(double e) {
 inline PairMaterial mix_pair_material(double E_i, double nu_i, double E_j, double nu_j, double e, double mu_s,
                                       double mu_r) {
   PairMaterial p;
-  p.E_eff = 1.0 / ((1.0 - nu_i * nu_i) / E_i + (1.0 - nu_j * nu_j) / E_j);                          // §1.2
-  p.G_eff = 1.0 / (2.0 * (2.0 - nu_i) * (1.0 + nu_i) / E_i + 2.0 * (2.0 - nu_j) * (1.0 + nu_j) / E_j);  // §1.2
+  p.E_eff = 1.0 / ((1.0 - nu_i * nu_i) / E_i + (1.0 - nu_j * nu_j) / E_j);                          // §1.1
+  p.G_eff = 1.0 / (2.0 * (2.0 - nu_i) * (1.0 + nu_i) / E_i + 2.0 * (2.0 - nu_j) * (1.0 + nu_j) / E_j);  // §1.1
   p.beta_e = restitution_beta(e);
   p.mu_s = mu_s;
   p.mu_r = mu_r;
@@ -97,7 +97,7 @@ inline PairMaterial mix_pair_material(double E_i, double nu_i, double E_j, doubl
   return p;
 }
 
-// Normal part of one contact (§1.4) plus the tangential coefficients (§1.5).
+// Normal part of one contact (§1.3) plus the tangential coefficients (§1.4).
 struct NormalForce {
   double F_n;      // signed normal force on i along n [N]
   double k_n;      // (4/3) E* sqrt(R* δ_n) [N/m]
@@ -110,25 +110,25 @@ struct NormalForce {
 GF_HD GF_DEM_KERNEL NormalForce hertz_normal(const PairMaterial& pm, double R_eff, double m_eff, double delta_n, double v_n,
                                       double damp_t, bool limit_force) {
   const double sqrt_rd = std::sqrt(R_eff * delta_n);
-  const double S_n = pm.sn_coef * sqrt_rd;                                 // §1.4: 2 E* sqrt(R* δ_n)
-  const double k_n = pm.kn_coef * sqrt_rd;                                 // §1.4: (4/3) E* sqrt(R* δ_n)
-  const double gamma_n = pm.damp_coef * std::sqrt(S_n * m_eff);            // §1.4, Eq. 4.3
-  const double F_el_damped = k_n * delta_n - gamma_n * v_n;                // §1.4, Eq. 4.2
+  const double S_n = pm.sn_coef * sqrt_rd;                                 // §1.3: 2 E* sqrt(R* δ_n)
+  const double k_n = pm.kn_coef * sqrt_rd;                                 // §1.3: (4/3) E* sqrt(R* δ_n)
+  const double gamma_n = pm.damp_coef * std::sqrt(S_n * m_eff);            // §1.3, Eq. 4.3
+  const double F_el_damped = k_n * delta_n - gamma_n * v_n;                // §1.3, Eq. 4.2
   const double F_n = (limit_force & (F_el_damped < 0.0)) ? 0.0 : F_el_damped;
   NormalForce r;
   r.F_n = F_n;
   r.k_n = k_n;
-  // k_t = 8 G* sqrt(R* δ_n) and γ_t = −2 sqrt(5/6) β_e sqrt(k_t m*) (§1.5),
+  // k_t = 8 G* sqrt(R* δ_n) and γ_t = −2 sqrt(5/6) β_e sqrt(k_t m*) (§1.4),
   // evaluated as written (as LIGGGHTS does). Writing them as fixed multiples
   // of k_n and γ_n saves a sqrt but differs in the last bit, and the settling
   // heap of the LIGGGHTS `cluster` case amplifies that to 7e-9 (instead of
   // 8e-16) over 20000 steps.
-  r.k_t = pm.kt_coef * sqrt_rd;                                            // §1.5: 8 G* sqrt(R* δ_n)
-  r.gamma_t = damp_t * (pm.damp_coef * std::sqrt(r.k_t * m_eff));          // §1.5
+  r.k_t = pm.kt_coef * sqrt_rd;                                            // §1.4: 8 G* sqrt(R* δ_n)
+  r.gamma_t = damp_t * (pm.damp_coef * std::sqrt(r.k_t * m_eff));          // §1.4
   return r;
 }
 
-// Tangential history spring, dashpot and Coulomb cap (§1.5, LIGGGHTS
+// Tangential history spring, dashpot and Coulomb cap (§1.4, LIGGGHTS
 // `tangential history`). v_tc: tangential relative velocity at the contact
 // point [m/s]; xi: history displacement [m], updated in place when update is
 // true (once per step; false in the set-up evaluation). Returns F_t on i [N].
@@ -136,15 +136,15 @@ template <CoulombCap kCap>
 GF_HD GF_DEM_KERNEL Vec3 tangential_history(const Vec3& v_tc, const Vec3& n, double k_t, double gamma_t, double mu_s,
                                      double F_n, double dt, bool update, Vec3& xi) {
   if (update) {
-    xi += v_tc * dt;                 // §1.5 step 2
+    xi += v_tc * dt;                 // §1.4
     xi -= dot(xi, n) * n;            // projection onto the tangent plane, no rescaling
   }
-  const double F_max = mu_s * std::fabs(F_n);  // Coulomb limit uses F_n with damping (§1.5 step 4)
+  const double F_max = mu_s * std::fabs(F_n);  // Coulomb limit uses F_n with damping (§1.4)
   // Both branches are evaluated and one is selected (no jumps), so that the
   // batched pair loop vectorises; each selected value is computed exactly as
   // in the branch it stands for.
   if constexpr (kCap == CoulombCap::spring) {
-    const Vec3 F_spring = -k_t * xi;                // §1.5 step 3, current k_t
+    const Vec3 F_spring = -k_t * xi;                // §1.4, current k_t
     const double F2 = norm2(F_spring);
     const bool slide = F2 > F_max * F_max;          // sliding: cap the spring, no dashpot
     const bool has_xi = norm2(xi) != 0.0;

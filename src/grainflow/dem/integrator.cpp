@@ -17,7 +17,7 @@ void Integrator::refresh(const ParticleStore& p) {
   half_dt_over_I_.resize(n);
   for (int i = 0; i < n; ++i) {
     const double r = p.radius[i];
-    half_dt_over_m_[i] = h / (p.mass[i] + added_mass_density_ * (4.0 / 3.0) * kPi * r * r * r);  // §10.4
+    half_dt_over_m_[i] = h / (p.mass[i] + added_mass_density_ * (4.0 / 3.0) * kPi * r * r * r);  // docs/theory/forces.md §6.5
     half_dt_over_I_[i] = (p.flags[i] & kFixedRotation) ? 0.0 : h / (0.4 * p.mass[i] * p.radius[i] * p.radius[i]);
   }
 }
@@ -37,7 +37,7 @@ void Integrator::half_kick(ParticleStore& p, bool drift, int threads) const {
 #pragma omp parallel for if (threads > 1) num_threads(threads) schedule(static)
 #endif
   for (int i = 0; i < n; ++i) {
-    if (fl[i] & kFrozen) continue;  // frozen: not integrated (§1.7)
+    if (fl[i] & kFrozen) continue;  // frozen: not integrated (docs/theory/contact.md §1.8)
     v[i] += f[i] * hm[i];
     w[i] += T[i] * hI[i];
     if (drift) x[i] += v[i] * dt;

@@ -1,8 +1,8 @@
 // gf::dem::Integrator — velocity Verlet of the owned particles as LIGGGHTS
-// `fix nve/sphere` (spec physics §2.1): half kicks of v and ω with the
+// `fix nve/sphere` (docs/theory/integration.md §2.2): half kicks of v and ω with the
 // per-particle factors Δt/(2(m + c_VM ρ_f V)) (the implicit added mass of
-// §10.4) and Δt/(2I) (0 for rotation-locked particles), the drift x += Δt v,
-// and frozen particles left out (§1.7).
+// forces.md §6.5) and Δt/(2I) (0 for rotation-locked particles), the drift x += Δt v,
+// and frozen particles left out (contact.md §1.8).
 #pragma once
 
 #include <vector>

@@ -20,7 +20,7 @@ Materials::Materials(std::vector<Material> types, std::vector<MaterialPair> pair
   for (std::size_t i = 0; i < types_.size(); ++i) {
     const Material& m = types_[i];
     core::require_positive(key("materials", i, "density"), m.density, "kg/m^3");
-    // LIGGGHTS refuses E < 5e6 Pa (spec physics.md §1.4); we check the same range.
+    // LIGGGHTS refuses E < 5e6 Pa (docs/theory/contact.md §1.3); we check the same range.
     if (!(m.youngs_modulus >= 5e6))
       throw InputError(key("materials", i, "youngs_modulus"), to_str(m.youngs_modulus), ">= 5e6", "Pa",
                        "softer materials are refused as in LIGGGHTS; the time step bound scales with 1/sqrt(E)");
@@ -37,7 +37,7 @@ Materials::Materials(std::vector<Material> types, std::vector<MaterialPair> pair
     const std::string allowed_type = "[0, " + std::to_string(nt - 1) + "]";
     if (p.a < 0 || p.a >= nt) throw InputError(key("material_pairs", k, "a"), std::to_string(p.a), allowed_type, "-");
     if (p.b < 0 || p.b >= nt) throw InputError(key("material_pairs", k, "b"), std::to_string(p.b), allowed_type, "-");
-    // LIGGGHTS accepts 0.05 < e <= 1 (spec physics.md §1.4).
+    // LIGGGHTS accepts 0.05 < e <= 1 (docs/theory/contact.md §1.3).
     core::require_range(key("material_pairs", k, "restitution"), p.restitution, 0.05, 1.0, true, false, "-");
     if (!(p.friction >= 0.0))
       throw InputError(key("material_pairs", k, "friction"), to_str(p.friction), ">= 0", "-");

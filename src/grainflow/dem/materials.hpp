@@ -1,5 +1,5 @@
 // gf::dem::Materials — per-type (ρ, E, ν) and per-type-pair (e, μ_s, μ_r)
-// tables with LIGGGHTS semantics (spec physics.md §1.3): pair values are given
+// tables with LIGGGHTS semantics (docs/theory/contact.md §1.2): pair values are given
 // as symmetric matrices, never mixed from per-type values. Checked at entry:
 // every error names the case-file key ([[materials]] / [[material_pairs]]).
 #pragma once

@@ -1,5 +1,5 @@
 // NeighborList: binned Verlet-list build, rebuild criterion, history
-// carry-over, and the cell sort of the owned particles (spec physics §2.2).
+// carry-over, and the cell sort of the owned particles (docs/theory/integration.md §2.3).
 #include "grainflow/dem/neighbor_list.hpp"
 
 #include <algorithm>
@@ -109,7 +109,7 @@ void NeighborList::build(const ParticleStore& p, double skin, int n_types, Froze
               const bool a_lower = p.id[a] < p.id[b];
               const int i = a_lower ? a : b;
               const int j = a_lower ? b : a;
-              q.R_eff = rad[i] * rad[j] / (rad[i] + rad[j]);  // §1.2
+              q.R_eff = rad[i] * rad[j] / (rad[i] + rad[j]);  // contact.md §1.1
               double inv = inv_mass_contact_[i] + inv_mass_contact_[j];
               if (inv == 0.0) inv = 1.0 / p.mass[i] + 1.0 / p.mass[j];  // two frozen: real masses
               q.m_eff = 1.0 / inv;
@@ -119,7 +119,7 @@ void NeighborList::build(const ParticleStore& p, double skin, int n_types, Froze
               pairs_.push_back(q);
               pair_ij_.push_back({i, j});
               pair_tp_.push_back(p.type[i] * nt + p.type[j]);
-              pair_Ir_.push_back(1.0 / (1.0 / roll_inertia(i) + 1.0 / roll_inertia(j)));  // §1.6 EPSD
+              pair_Ir_.push_back(1.0 / (1.0 / roll_inertia(i) + 1.0 / roll_inertia(j)));  // contact.md §1.5 EPSD
             }
           }
         }

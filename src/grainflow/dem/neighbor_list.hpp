@@ -1,5 +1,5 @@
 // gf::dem::NeighborList — the Verlet list of particle pairs of one rank (spec
-// physics §2.2): binned search over owned particles and ghosts within
+// docs/theory/integration.md §2.3): binned search over owned particles and ghosts within
 // r_i + r_j + skin, the per-pair constants and histories the contact loop reads
 // and writes, the rebuild criterion (a particle moved more than skin/2 since
 // the build) and the carry-over of the histories at a rebuild through
@@ -58,7 +58,7 @@ class NeighborList {
 
   // End of a force evaluation whose touching pairs are touch[0, n_touch)
   // (ascending). forget_open (history_lifetime = contact): the pairs touching
-  // at the previous evaluation but not now forget their histories (§1.5 step
+  // at the previous evaluation but not now forget their histories (contact.md §1.4 step
   // 6); then the touching set becomes the previous one.
   void close_evaluation(const int* touch, int n_touch, bool forget_open);
 

@@ -1,6 +1,6 @@
 // Rolling resistance torques epsd2, epsd and cdt (LIGGGHTS `rolling_friction
 // epsd2|epsd|cdt`) and contact_kernel(): one full Hertz–Mindlin contact.
-// Equations: spec physics.md §1.6; docs/models/rolling/{epsd2,epsd,cdt}.md.
+// Equations: docs/theory/contact.md §1.5; docs/models/rolling/{epsd2,epsd,cdt}.md.
 // Host/device code: stateless inline functions, no I/O, allocation or exceptions.
 #pragma once
 
@@ -11,13 +11,13 @@
 
 namespace gf::dem {
 
-// EPSD2 (Iwashita & Oda; §1.6): incremental spring k_r = k_t R*², no dashpot,
+// EPSD2 (Iwashita & Oda; §1.5): incremental spring k_r = k_t R*², no dashpot,
 // capped at μ_r R* |F_n|. w_rt: rolling part of the relative spin [1/s] (at a
 // wall the scaled spin of README F3); M: history torque [N m], updated in
 // place when update. Returns the torque on i (−M).
 GF_HD GF_DEM_KERNEL Vec3 rolling_epsd2(const Vec3& w_rt, double k_t, double R_eff, double mu_r, double F_n, double dt,
                                 bool update, Vec3& M) {
-  const double k_r = k_t * R_eff * R_eff;   // §1.6 EPSD2 stiffness [N m]
+  const double k_r = k_t * R_eff * R_eff;   // §1.5 EPSD2 stiffness [N m]
   // Trial torque, M_old not rescaled. The set-up evaluation (update = false)
   // applies the incremented torque too but does not keep it (LIGGGHTS 3.8,
   // tests/reference/liggghts/README.md F6).
@@ -33,12 +33,12 @@ GF_HD GF_DEM_KERNEL Vec3 rolling_epsd2(const Vec3& w_rt, double k_t, double R_ef
   return -Mt;
 }
 
-// EPSD (Ai et al. 2011 model C; §1.6): spring k_r = 2.25 k_n μ_r² R*² with
+// EPSD (Ai et al. 2011 model C; §1.5): spring k_r = 2.25 k_n μ_r² R*² with
 // limit μ_r R* |F_n|, viscous torque C_r ω_rt while below the limit.
 // I_r: equivalent rolling inertia [kg m²]; eta_r: damping ratio [-].
 GF_HD GF_DEM_KERNEL Vec3 rolling_epsd(const Vec3& w_rt, double k_n, double R_eff, double mu_r, double F_n, double I_r,
                                double eta_r, double dt, bool update, Vec3& M) {
-  const double k_r = 2.25 * k_n * mu_r * mu_r * R_eff * R_eff;  // §1.6 EPSD stiffness [N m]
+  const double k_r = 2.25 * k_n * mu_r * mu_r * R_eff * R_eff;  // §1.5 EPSD stiffness [N m]
   const Vec3 M_trial = update ? M + w_rt * (k_r * dt) : M;
   const double M_max = mu_r * R_eff * std::fabs(F_n);
   const double M2 = norm2(M_trial);
@@ -53,8 +53,8 @@ GF_HD GF_DEM_KERNEL Vec3 rolling_epsd(const Vec3& w_rt, double k_n, double R_eff
   return -Mt - select(full, zero, damping);
 }
 
-// CDT (Zhou et al. 1999) as LIGGGHTS 3.8 computes it (README F4; physics.md
-// §1.6 differs, issue 3: LIGGGHTS wins): M = μ_r F_el R* ω_rel/|ω_rel| with
+// CDT (Zhou et al. 1999) as LIGGGHTS 3.8 computes it (docs/theory/contact.md §1.7: the
+// literature form differs, LIGGGHTS' form is the one implemented): M = μ_r F_el R* ω_rel/|ω_rel| with
 // the elastic normal force F_el = k_n δ_n only (no dashpot) and the FULL
 // relative spin ω_rel normalised; then the normal part of M is removed
 // (unless keep_torsion = 1). Returns the torque on i (−M); 0 for ω_rel = 0.
@@ -83,7 +83,7 @@ struct ContactFlags {
   }
 };
 
-// One contact, sphere–sphere or sphere–wall (§1.2, §1.7). n points from j (or
+// One contact, sphere–sphere or sphere–wall (§1.1, §1.8). n points from j (or
 // the wall) to i; delta_n > 0 is the overlap; c_i, c_j the lever arms
 // (r − δ_n/2; c_j = 0 and w_j = 0 for a wall); v_rel = v_i − v_j at the
 // centres (v_j: wall velocity). Writes the force on i (j gets −F_i) and the
@@ -102,15 +102,15 @@ GF_HD GF_DEM_KERNEL ContactResult contact_kernel_w(const PairMaterial& pm, const
                                                    double m_eff, double I_r, const Vec3& n, double delta_n, double c_i,
                                                    double c_j, const Vec3& v_rel, const Vec3& w_i, const Vec3& w_j,
                                                    const Vec3& w_roll, double dt, bool update, Vec3& xi, Vec3& M) {
-  const double v_n = dot(v_rel, n);                                  // §1.2
+  const double v_n = dot(v_rel, n);                                  // §1.1
   const Vec3 v_t = v_rel - v_n * n;
-  const Vec3 v_tc = v_t - cross(c_i * w_i + c_j * w_j, n);           // §1.2 contact-point velocity
+  const Vec3 v_tc = v_t - cross(c_i * w_i + c_j * w_j, n);           // §1.1 contact-point velocity
   const NormalForce nf = hertz_normal(pm, R_eff, m_eff, delta_n, v_n, fl.damp_t, fl.limit_force);
   const Vec3 F_t = tangential_history<kCap>(v_tc, n, nf.k_t, nf.gamma_t, pm.mu_s, nf.F_n, dt, update, xi);
   const Vec3 nxF = cross(n, F_t);
   ContactResult r;
   r.F_i = nf.F_n * n + F_t;
-  r.T_i = -c_i * nxF;                                                // §1.5 step 5
+  r.T_i = -c_i * nxF;                                                // §1.4
   r.T_j = -c_j * nxF;
   r.F_n = nf.F_n;
   if constexpr (kRoll != RollingModel::none) {
@@ -118,7 +118,7 @@ GF_HD GF_DEM_KERNEL ContactResult contact_kernel_w(const PairMaterial& pm, const
     if constexpr (kRoll == RollingModel::cdt) {
       T_roll = rolling_cdt(w_roll, n, nf.k_n * delta_n, R_eff, pm.mu_r, fl.keep_torsion);
     } else {
-      const Vec3 w_rt = w_roll - ((1.0 - fl.keep_torsion) * dot(w_roll, n)) * n;  // §1.6
+      const Vec3 w_rt = w_roll - ((1.0 - fl.keep_torsion) * dot(w_roll, n)) * n;  // §1.5
       if constexpr (kRoll == RollingModel::epsd2) {
         T_roll = rolling_epsd2(w_rt, nf.k_t, R_eff, pm.mu_r, nf.F_n, dt, update, M);
       } else {

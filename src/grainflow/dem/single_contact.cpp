@@ -57,12 +57,12 @@ SingleContact sphere_sphere_contact(const Materials& mat, const ContactOptions& 
   SingleContact r;
   const Vec3 d = i.x - j.x;
   const double dist = norm(d);
-  r.delta_n = i.radius + j.radius - dist;  // §1.2
+  r.delta_n = i.radius + j.radius - dist;  // docs/theory/contact.md §1.1
   if (!(r.delta_n > 0.0) || dist == 0.0) return r;
   r.touching = true;
   r.n = d / dist;
   const double R_eff = i.radius * j.radius / (i.radius + j.radius);
-  const double m_eff = 1.0 / (1.0 / i.mass + 1.0 / j.mass);  // §1.2
+  const double m_eff = 1.0 / (1.0 / i.mass + 1.0 / j.mass);  // docs/theory/contact.md §1.1
   const double Ii = 1.4 * i.mass * i.radius * i.radius, Ij = 1.4 * j.mass * j.radius * j.radius;
   r.xi = xi;
   r.M = M;
@@ -97,7 +97,7 @@ SingleContact sphere_plane_contact(const Materials& mat, const ContactOptions& o
   const ContactResult c = dispatch(opt, mat.pair(i.type, wall_type), i.radius, i.mass,
                                    1.4 * i.mass * i.radius * i.radius, r.n, r.delta_n, c_i, 0.0, i.v - wall_velocity,
                                    i.omega, Vec3{}, wall_rolling_spin(i.omega, c_i, h), dt, update, r.xi,
-                                   r.M);  // §1.7, README F3
+                                   r.M);  // docs/theory/contact.md §1.8, README F3
   r.F_n = c.F_n;
   r.F_i = c.F_i;
   r.T_i = c.T_i;

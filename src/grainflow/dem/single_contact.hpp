@@ -1,7 +1,7 @@
 // One contact outside the solver, for tests and Python (STYLE.md §1.2): the
 // same kernel as DemSolver's loops (contact_kernel in rolling_kernel.hpp), for
 // two spheres or a sphere and a plane wall, given their states and the
-// contact's history. Spec physics.md §1.2–§1.7.
+// contact's history. docs/theory/contact.md §1.1–§1.8.
 #pragma once
 
 #include "grainflow/dem/materials.hpp"

@@ -1,6 +1,6 @@
 // gf::dem walls: infinite planes, finite rectangles and triangle meshes (one- or two-sided)
-// with prescribed translation (spec physics.md §1.7; gate laws of
-// case-column-collapse.md §5). Particle–wall contacts use the contact kernel
+// with prescribed translation (docs/theory/contact.md §1.8; gate laws of
+// docs/collapse.md §5). Particle–wall contacts use the contact kernel
 // with R* = r_i, m* = m_i and the lever arm r_i − δ_n/2 (LIGGGHTS 3.8).
 #pragma once
 
@@ -21,7 +21,7 @@ using core::Vec3;
 //             d(t) = Σ_m coeffs[k][m] τ^m (Vec3 coefficients), d'(t) its derivative.
 //             The first segment starts at t = 0; before it d = 0. Continuity
 //             between segments is the caller's choice (the gate laws of
-//             case-column-collapse.md §5.2 are continuous in position).
+//             docs/collapse.md §5 are continuous in position).
 struct WallMotion {
   enum class Kind { none, constant_velocity, piecewise_polynomial };
   struct Segment {

@@ -265,7 +265,7 @@ std::int64_t WallSet::add_forces(ParticleStore& p, const PairMaterial* pmt, cons
       for (int a = 0; a < nc; ++a) {
         const double dist = mc[a].dist;
         const double delta = rad[i] - dist;
-        const double c_i = rad[i] - 0.5 * delta;  // LIGGGHTS 3.8 wall lever arm (§1.7)
+        const double c_i = rad[i] - 0.5 * delta;  // LIGGGHTS 3.8 wall lever arm (docs/theory/contact.md §1.8)
         Vec3 xi_tmp, M_tmp;
         Vec3& xi = a == deepest ? q.xi : xi_tmp;
         Vec3& M = a == deepest ? q.M : M_tmp;
@@ -287,7 +287,7 @@ std::int64_t WallSet::add_forces(ParticleStore& p, const PairMaterial* pmt, cons
       continue;
     }
     const double delta = rad[i] - dist;
-    const double c_i = rad[i] - 0.5 * delta;  // LIGGGHTS 3.8 wall lever arm (§1.7)
+    const double c_i = rad[i] - 0.5 * delta;  // LIGGGHTS 3.8 wall lever arm (docs/theory/contact.md §1.8)
     const double m_i = p.mass[i];
     const ContactResult c =
         contact_kernel_w<kRoll, kCap>(pmt[type[i] * nt + W.type], fl, rad[i], m_i, q.I_r, n, delta, c_i, 0.0,

@@ -1,5 +1,5 @@
 // gf::dem::WallSet — the walls of a DEM run and their contacts with the
-// particles (spec physics §1.7): planes, rectangles and triangle meshes with
+// particles (docs/theory/contact.md §1.8): planes, rectangles and triangle meshes with
 // prescribed translation, the particle–wall neighbour list (particles within
 // r + skin, mesh walls with their candidate triangles from a triangle binning),
 // the wall part of the rebuild criterion, the wall histories' carry-over at a

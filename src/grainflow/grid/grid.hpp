@@ -32,7 +32,7 @@ class Grid {
 
   // Index of the cell holding coordinate x along axis d; values outside the
   // grid give -1 or n(d) (callers wrap periodic coordinates first); NaN gives
-  // -1. A value on a face belongs to the cell above it (spec physics §5.3).
+  // -1. A value on a face belongs to the cell above it (docs/theory/void_fraction.md §4.3).
   int locate(int d, double x) const;
 
  private:

@@ -17,9 +17,9 @@ namespace nb = nanobind;
 
 void bind_coupling(nb::module_& m) {
   m.def("drag_law_names", [] { return gf::coupling::drag::drag_law_names(); },
-        "Registered drag laws ([coupling] drag), spec physics §9.");
+        "Registered drag laws ([coupling] drag), docs/theory/drag.md §5.");
   m.def("void_fraction_model_names", [] { return gf::coupling::void_fraction_model_names(); },
-        "Registered void-fraction models ([coupling] void_fraction), spec physics §5.");
+        "Registered void-fraction models ([coupling] void_fraction), docs/theory/void_fraction.md §4.");
   m.def("force_names", [] { return gf::coupling::force_names(); }, "Implemented forces ([coupling] forces).");
   m.def("planned_force_names", [] { return gf::coupling::planned_force_names(); },
         "Forces declared but not implemented yet (refused as planned).");
@@ -37,5 +37,5 @@ void bind_coupling(nb::module_& m) {
       },
       nb::arg("law"), nb::arg("d_p"), nb::arg("w"), nb::kw_only(), nb::arg("alpha_f") = 1.0,
       nb::arg("rho_f") = 1000.0, nb::arg("mu_f") = 1e-3, nb::arg("model") = "A",
-      "Per-particle drag coefficient K_p [kg/s], F_D = K_p (u − v_p), of the engine's kernel (spec physics §9.1).");
+      "Per-particle drag coefficient K_p [kg/s], F_D = K_p (u − v_p), of the engine's kernel (docs/theory/drag.md §5.1).");
 }

@@ -45,7 +45,7 @@ struct InsertBatch {
 
 // The fluid of a coupled run: the VANS solver's and the coupler's settings.
 // vans.dt must equal coupler.coupling_interval × the DEM step (one fluid step
-// per coupling interval, spec physics §4.1); coupler.deposition.r_max = 0 is
+// per coupling interval, docs/theory/coupling_loop.md §10.2); coupler.deposition.r_max = 0 is
 // replaced by the largest particle radius present at setup.
 struct FluidConfig {
   cfd::VansConfig vans;

@@ -10,7 +10,7 @@
 namespace gf::cfd {
 namespace {
 
-// Ergun (1952) through spec physics §9.4: β_A = 150 α_p² μ/(α_f d²) + 1.75 α_p ρ |w|/d;
+// Ergun (1952) through docs/theory/drag.md §5.4: β_A = 150 α_p² μ/(α_f d²) + 1.75 α_p ρ |w|/d;
 // −dp/dx = β_A U/α_f² for superficial velocity U.
 double beta_ergun(double alpha_f, double mu, double rho, double d, double w) {
   const double ap = 1.0 - alpha_f;
@@ -34,7 +34,7 @@ double porous_pressure_drop_error(VansModel model) {
   auto s = testing::make_solver(c);
   const double w = U / a_bed;  // interstitial slip velocity in the bed
   const double bA = beta_ergun(a_bed, rho * nu, rho, d_p, w);
-  const double K = model == VansModel::A ? bA : bA / a_bed;  // K^B = K^A/α_f (spec §3.4, §9.1)
+  const double K = model == VansModel::A ? bA : bA / a_bed;  // K^B = K^A/α_f (docs/theory/vans.md §3.3, docs/theory/drag.md §5.1)
   testing::for_cells(*s, s->alpha_f(), [&](auto& v, const core::Vec3& x, int, int i, int j, int k) {
     v(i, j, k) = (x.x > 0.3 && x.x < 0.7) ? a_bed : 1.0;
   });
@@ -97,7 +97,7 @@ void hydrostatic_check(VansModel model, bool open_top) {
   });
   if (model == VansModel::B) {
     // Model B, total pressure: F^B_pf carries the buoyancy reaction −ρ_f V_p g
-    // of the fixed particles (spec §3.4), i.e. f_exp = ρ_f α_p g per volume.
+    // of the fixed particles (docs/theory/vans.md §3.3), i.e. f_exp = ρ_f α_p g per volume.
     testing::for_cells(*s, s->f_exp(), [&](auto& v, const core::Vec3& x, int, int i, int j, int k) {
       v(i, j, k, 1) = rho * (1.0 - (in_bed(x) ? a_bed : 1.0)) * (-g);
     });

@@ -1,5 +1,5 @@
 // Shared helpers of the coupling tests: the glass-in-water case of
-// spec case-settling.md §9 and a robust root finder for force balances.
+// docs/settling.md §6 and a robust root finder for force balances.
 #pragma once
 
 #include <cmath>
@@ -9,7 +9,7 @@
 
 namespace gf::coupling::test {
 
-inline constexpr double kRhoP = 2500.0;  // glass [kg/m^3], case-settling §2
+inline constexpr double kRhoP = 2500.0;  // glass [kg/m^3], docs/settling.md §1
 inline constexpr double kRhoF = 1000.0;  // water [kg/m^3]
 inline constexpr double kNu = 1e-6;      // [m^2/s]
 inline constexpr double kMu = kRhoF * kNu;
@@ -19,7 +19,7 @@ inline constexpr double kPi = 3.14159265358979323846;
 inline double sphere_volume(double d) { return kPi * d * d * d / 6.0; }
 
 // All roots of f on [lo, hi]: scan a logarithmic grid of n points for sign
-// changes, then bisect each bracket to machine precision (case-settling §9.2 method).
+// changes, then bisect each bracket to machine precision (docs/settling.md §6 method).
 inline std::vector<double> all_roots(const std::function<double(double)>& f, double lo, double hi, int n = 4000) {
   std::vector<double> roots;
   double x0 = lo, f0 = f(x0);
@@ -60,7 +60,7 @@ inline double half_last_digit(const std::string& s) {
 
 namespace gf::coupling::test {
 
-// Water (case-settling §2) with the modified pressure and no gravity, every side of type `side`.
+// Water (docs/settling.md §1) with the modified pressure and no gravity, every side of type `side`.
 inline cfd::VansConfig water_config(cfd::VansModel model, cfd::BcType side) {
   cfd::VansConfig fc;
   fc.rho_f = kRhoF;

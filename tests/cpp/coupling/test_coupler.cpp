@@ -1,7 +1,7 @@
 // The coupling loop (cfd_dem_coupler.hpp), one-way: a single glass sphere released from rest in water at
 // rest (periodic box, V_cell/V_p = 15, trilinear void fraction with the self-disturbance correction, which in
 // one-way coupling removes only the sphere's own volume from α_f) reaches each law's isolated-sphere terminal
-// velocity (root of K_p(w) w = (ρ_p − ρ_f) V_p g, case-settling §9.2) within 0.5 % (issue 6 one-way gate).
+// velocity (root of K_p(w) w = (ρ_p − ρ_f) V_p g, docs/settling.md §6) within 0.5 % (issue 6 one-way gate).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -23,7 +23,7 @@ dem::DemConfig glass_config(double dt) {
   c.dt = dt;
   c.gravity = {0.0, 0.0, -kG};
   c.materials = dem::Materials({{"glass", kRhoP, 2149.4e6, 0.3}}, {{0, 0, 0.9, 0.3, 0.0}});
-  c.allow_large_dt = true;  // one sphere, no contacts: the Rayleigh bound does not apply (case-settling §9.7)
+  c.allow_large_dt = true;  // one sphere, no contacts: the Rayleigh bound does not apply (docs/settling.md §3)
   return c;
 }
 
@@ -88,7 +88,7 @@ TEST(Coupler, OneWaySettlingReachesEachLawsTerminalVelocity) {
 }
 
 // Started from rest the printed Koch–Hill stops at its lower equilibrium (1 mm: 0.03054 m/s, case-settling
-// §9.2), not at the upper one (0.1238).
+// docs/settling.md §6), not at the upper one (0.1238).
 TEST(Coupler, PrintedKochHillStopsAtTheLowerRoot) {
   const Settled s = settle(drag::DragLaw::koch_hill_printed, 1e-3, true, 0.3);
   EXPECT_NEAR(s.v, 0.03054, 0.005 * 0.03054);
@@ -105,7 +105,7 @@ TEST(Coupler, OwnVolumeInAlphaSlowsAHinderedLaw) {
               raw.v, 100.0 * (raw.v / ref - 1.0));
 }
 
-// Virtual mass (spec §10.4) needs the DEM's added mass c_VM ρ_f: a coupler with virtual_mass refuses a DEM whose
+// Virtual mass (docs/settling-legacy.md §6) needs the DEM's added mass c_VM ρ_f: a coupler with virtual_mass refuses a DEM whose
 // dem.added_mass_density differs (InputError naming the key), accepts the matching one, and an isolated sphere
 // released from rest in fluid at rest (Du/Dt = 0) then starts with dv/dt = (ρ_p − ρ_f) g/(ρ_p + c_VM ρ_f)
 // (first interval: drag ≈ 0; 1e-3 relative: the drag of the first interval's speed, K v Δt_c/m ≈ 1e-4).

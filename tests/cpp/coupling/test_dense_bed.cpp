@@ -1,4 +1,4 @@
-// Dense checks (issue 6; spec physics §14 items 7 and 9): a laterally periodic fixed random bed of 3 mm glass
+// Dense checks (issue 6; docs/theory/README.md §0.4 items 7 and 9): a laterally periodic fixed random bed of 3 mm glass
 // spheres (n ≈ 0.45) with upward flow through the whole coupled chain (void fraction, trilinear interpolation,
 // Ergun drag, implicit exchange, VANS solver), and the void-fraction volume balance of a dense bed.
 // Bed: a window x ∈ [30, 60] mm (10 d), y ∈ [0, 30] mm (periodic, 10 d), centres z ∈ [30, 90] mm (20 d) of the
@@ -6,8 +6,8 @@
 // its side walls; spheres that would overlap a periodic image across the new x seam are dropped. Frozen.
 // Fluid: inlet U (superficial) at z = 12 mm, outlet p = 0 at the top (≈ 108 mm); cells 15 × 15 × 6 mm
 // (V_cell/V_p = 96). Reference: Ergun (1952), −dp/dz = 150 (1−n)² μ U/(n³ d²) + 1.75 (1−n) ρ U²/(n³ d) (spec
-// §9.4), n the mean α_f of the measuring layers (cells ≥ d + h/2 (+ 2 b) inside either bed face), −dp/dz the
-// least-squares slope of the laterally averaged pressure there. Tolerance 2 % (spec §14 item 7; the issue asks
+// drag.md §5.4), n the mean α_f of the measuring layers (cells ≥ d + h/2 (+ 2 b) inside either bed face), −dp/dz the
+// least-squares slope of the laterally averaged pressure there. Tolerance 2 % (docs/theory/README.md §0.4 item 7; the issue asks
 // 5 %): the law is evaluated per particle with its own interpolated α_f, so the bed's vertical porosity
 // layering (0.44–0.48 per 6 mm layer) and interpolation shift the mean drag by < 1 % (measured −0.6 to −0.8 %).
 // Finer lateral cells resolve the porosity scatter between cell columns, the flow takes the more open ones and
@@ -186,7 +186,7 @@ TEST(DenseBed, PressureDropMatchesErgun) {
     }
     EXPECT_GT(r.n, 0.40);
     EXPECT_LT(r.n, 0.48);
-    // Σ (1 − α_f) V_c = Σ V_p in a dense bed, nothing clipped (spec §5.1, §14 item 9). int64 deposition rounds
+    // Σ (1 − α_f) V_c = Σ V_p in a dense bed, nothing clipped (docs/theory/void_fraction.md §4.1, docs/theory/README.md §0.4 item 9). int64 deposition rounds
     // each particle's volume once to 2^-41 V_cell (deposition.hpp), the same way for equal spheres, so the
     // bound is n_p 2^-41 V_cell, plus 1e-15 for the double sum.
     EXPECT_EQ(r.clipped, 0);

@@ -1,6 +1,6 @@
-// Drag laws (spec physics §9) against the isolated-sphere terminal velocities of
-// case-settling.md §9.2, their dilute limits (§9.10), the Gidaspow jump (§9.5),
-// Ergun's packed-bed pressure drop (§9.4) and the registry's refusal of unknown names.
+// Drag laws (docs/theory/drag.md §5) against the isolated-sphere terminal velocities of
+// docs/settling.md §6, their dilute limits (§9.10), the Gidaspow jump (§9.5),
+// Ergun's packed-bed pressure drop (§5.4) and the registry's refusal of unknown names.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -31,7 +31,7 @@ struct Column {
   const char* v[8];
 };
 
-// case-settling.md §9.2 H1 (buoyancy included), columns SN (cap), Di Felice, Gidaspow CFDEM,
+// docs/settling.md §6 H1 (buoyancy included), columns SN (cap), Di Felice, Gidaspow CFDEM,
 // Gidaspow Eq. 2.22, KH CFDEM, KH printed (lowest root = from rest), Beetstra; as printed.
 const Column kH1[] = {
     {DragLaw::schiller_naumann, {"0.007294", "0.07344", "0.1459", "0.2674", "0.3657", "0.4223", "0.4722", "0.5172"}},
@@ -62,7 +62,7 @@ void check_table(const Column* cols, std::size_t ncol, bool buoyancy) {
       const auto roots = terminal(cols[c].law, d, F_net);
       ASSERT_FALSE(roots.empty()) << drag::drag_law_name(cols[c].law) << " d = " << d;
       const double ref = std::stod(cols[c].v[i]);
-      // Tolerance: the table's printed digits (half a unit of the last digit), case-settling §9.2.
+      // Tolerance: the table's printed digits (half a unit of the last digit), docs/settling.md §6.
       EXPECT_NEAR(roots.front(), ref, half_last_digit(cols[c].v[i]))
           << drag::drag_law_name(cols[c].law) << " d = " << d * 1e3 << " mm, " << roots.size() << " roots";
     }
@@ -74,7 +74,7 @@ void check_table(const Column* cols, std::size_t ncol, bool buoyancy) {
 TEST(Drag, TerminalVelocityH1BuoyancyIncluded) { check_table(kH1, std::size(kH1), true); }
 TEST(Drag, TerminalVelocityH2NoBuoyancy) { check_table(kH2, std::size(kH2), false); }
 
-// The printed Koch–Hill has two equilibria where the table lists two (case-settling §9.2):
+// The printed Koch–Hill has two equilibria where the table lists two (docs/settling.md §6):
 // 1 mm H1: 0.03054 and 0.1238; 0.5 and 1 mm H2: (0.03536, 0.1026), (0.03634, 0.1628).
 // Between them lies the unstable root-free jump at Re = 40, so the roots are the
 // sign changes of K w − F_net; the discontinuity itself shows up as an extra sign change.
@@ -93,7 +93,7 @@ TEST(Drag, KochHillPrintedHasTwoStableRoots) {
   }
 }
 
-// Ergun at α_f = 1 keeps only its inertial term, K = 1.75 V_p ρ |w|/d (spec §9.4), so
+// Ergun at α_f = 1 keeps only its inertial term, K = 1.75 V_p ρ |w|/d (docs/theory/drag.md §5.4), so
 // the terminal velocity is analytic: w = √(F_net d/(1.75 V_p ρ_f)).
 TEST(Drag, ErgunTerminalVelocityAnalytic) {
   for (double d : kD) {
@@ -107,7 +107,7 @@ TEST(Drag, ErgunTerminalVelocityAnalytic) {
 
 // Ergun (1952) pressure drop of a packed bed, −dp/dx = 150 α_p² μ U/(α_f³ d²) + 1.75 α_p ρ U²/(α_f³ d),
 // from the per-particle coefficient: n_p K_p w = −α_f dp/dx per unit volume, n_p = α_p/V_p,
-// U = α_f w (spec §9.4). Both sides are algebraically identical: round-off tolerance.
+// U = α_f w (docs/theory/drag.md §5.4). Both sides are algebraically identical: round-off tolerance.
 TEST(Drag, ErgunPackedBedPressureDrop) {
   for (double alpha : {0.36, 0.4, 0.45, 0.5}) {
     for (double U : {1e-4, 1e-3, 1e-2, 0.1}) {
@@ -124,7 +124,7 @@ TEST(Drag, ErgunPackedBedPressureDrop) {
   }
 }
 
-// Dilute limits (spec §9.1, §9.10).
+// Dilute limits (docs/theory/drag.md §5.1, §5.10).
 TEST(Drag, StokesLimit) {
   // K → 3π μ d as Re → 0 for every law that reduces to a single-sphere law; finite at |w| = 0.
   for (DragLaw law : {DragLaw::schiller_naumann, DragLaw::gidaspow, DragLaw::gidaspow_cfdem, DragLaw::wen_yu,
@@ -137,7 +137,7 @@ TEST(Drag, StokesLimit) {
   }
   // Di Felice tends to DallaValle: c_D Re → 4.8² = 23.04, i.e. K → (23.04/24) 3π μ d.
   EXPECT_NEAR(drag::drag_K(DragLaw::di_felice, input(1e-3, 0.0)), 23.04 / 24.0 * 3.0 * kPi * kMu * 1e-3, 1e-18);
-  // Ergun has no viscous term at α_f = 1 (spec §9.4).
+  // Ergun has no viscous term at α_f = 1 (docs/theory/drag.md §5.4).
   EXPECT_EQ(drag::drag_K(DragLaw::ergun, input(1e-3, 0.0)), 0.0);
 }
 
@@ -154,14 +154,14 @@ TEST(Drag, DiluteLimits) {
     EXPECT_NEAR(drag::drag_K(DragLaw::gidaspow, input(d, w)), drag::drag_K(DragLaw::schiller_naumann, input(d, w)),
                 1e-12 * KSN);
   }
-  // Koch–Hill CFDEM: F → 1 + 0.045 Re (½ F3(0) = 0.04525), c_D → 1.09 at large Re (spec §9.10).
+  // Koch–Hill CFDEM: F → 1 + 0.045 Re (½ F3(0) = 0.04525), c_D → 1.09 at large Re (docs/theory/drag.md §5.10).
   const double d = 3e-3;
   for (double Re : {1e4, 1e5}) {
     const double F = drag::drag_K(DragLaw::koch_hill_cfdem, input(d, Re * kNu / d)) / (3 * kPi * kMu * d);
     EXPECT_NEAR(F, 1.0 + 0.5 * (0.0673 + 0.0232) * Re, 1e-7 * F);  // 1e-7: the φ floor, as above
     EXPECT_NEAR(24.0 * F / Re, 1.09, 0.005);  // c_D = 24 F/Re → 1.086; "1.09" is printed with 3 digits
   }
-  // The printed Koch–Hill jumps by 16× at Re = 40 for φ → 0: F = 45.2 below, 2.8 above (spec §9.7 (a)).
+  // The printed Koch–Hill jumps by 16× at Re = 40 for φ → 0: F = 45.2 below, 2.8 above (docs/theory/drag.md §5.7 (a)).
   const double w40 = 40.0 * kNu / d;
   const double F_lo = drag::drag_K(DragLaw::koch_hill_printed, input(d, w40 * (1 - 1e-12))) / (3 * kPi * kMu * d);
   const double F_hi = drag::drag_K(DragLaw::koch_hill_printed, input(d, w40 * (1 + 1e-12))) / (3 * kPi * kMu * d);
@@ -169,7 +169,7 @@ TEST(Drag, DiluteLimits) {
   EXPECT_NEAR(F_hi, 2.8, 0.05);
 }
 
-// Gidaspow's switch at α_f = 0.8 is a jump (spec §9.5): at d = 1 mm and Re_{p,α} = 100 Ergun gives
+// Gidaspow's switch at α_f = 0.8 is a jump (docs/theory/drag.md §5.5): at d = 1 mm and Re_{p,α} = 100 Ergun gives
 // 1.7× Wen–Yu (printed with 2 digits). Just above 0.8 the law is Wen–Yu, at 0.8 it is Ergun.
 TEST(Drag, GidaspowJumpAtSwitch) {
   const double d = 1e-3, a = 0.8, w = 100.0 * kNu / (a * d);
@@ -185,7 +185,7 @@ TEST(Drag, GidaspowJumpAtSwitch) {
   }
 }
 
-// Model B = Model A / α_f with the law's clamp (spec §9.1, §9.9).
+// Model B = Model A / α_f with the law's clamp (docs/theory/drag.md §5.1, §5.9).
 TEST(Drag, ModelBAndClamps) {
   const double d = 1e-3, w = 0.05;
   EXPECT_DOUBLE_EQ(drag::drag_K(DragLaw::di_felice, input(d, w, 0.5), true),
@@ -200,7 +200,7 @@ TEST(Drag, ModelBAndClamps) {
             drag::drag_K(DragLaw::beetstra, input(d, w, 0.4)) / 0.4);
 }
 
-// Beetstra's dense limit at Re → 0 is the Carman–Kozeny-like 10φ/α² + α²(1 + 1.5√φ) (spec §9.8).
+// Beetstra's dense limit at Re → 0 is the Carman–Kozeny-like 10φ/α² + α²(1 + 1.5√φ) (docs/theory/drag.md §5.8).
 TEST(Drag, BeetstraLowReynolds) {
   const double d = 1e-3, a = 0.6, phi = 0.4;
   const double F = drag::drag_K(DragLaw::beetstra, input(d, 0.0, a)) / (3 * kPi * kMu * d * a);

@@ -1,5 +1,5 @@
-// Force sets (spec physics §3.5), force kernels (§10), interpolation (§7), the
-// conservative momentum exchange (§4.2, §4.5) and the smoothing step (§8).
+// Force sets (docs/theory/vans.md §3.4), force kernels (§10), interpolation (§7), the
+// conservative momentum exchange (exchange.md §7.1, exchange.md §7.4) and the smoothing step (exchange.md §7.6).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -87,7 +87,7 @@ TEST(ForceSet, InconsistentSetsRefusedWithTheReason) {
   EXPECT_EQ(planned_force_names().size(), 3u);
 }
 
-// Hydrostatic equilibrium of a fixed particle (spec §14, §3.5): total pressure (∇p = ρ_f g, Model A,
+// Hydrostatic equilibrium of a fixed particle (docs/theory/README.md §0.4, docs/theory/vans.md §3.4): total pressure (∇p = ρ_f g, Model A,
 // −V_p∇p) and modified pressure (∇p̃ = 0, Archimedes) give the same force −ρ_f V_p g; Model B with
 // total pressure exchanges the buoyancy, with modified pressure it is a local force.
 TEST(ParticleForces, HydrostaticEquilibriumSameInBothPressureForms) {
@@ -104,14 +104,14 @@ TEST(ParticleForces, HydrostaticEquilibriumSameInBothPressureForms) {
   for (int d = 0; d < 3; ++d) {
     EXPECT_NEAR(a.total(0)[d], expect[d], 1e-15 * norm(expect));
     EXPECT_NEAR(b.total(0)[d], expect[d], 1e-15 * norm(expect));
-    EXPECT_EQ(a.F_exchanged[0][d], 0.0);  // at rest: no drag; −V∇p is not exchanged (spec §4.5)
+    EXPECT_EQ(a.F_exchanged[0][d], 0.0);  // at rest: no drag; −V∇p is not exchanged (docs/theory/exchange.md §7.4)
   }
   ParticleFluidForces bt, bm;
   evaluate_particle_forces(p, fluid_at_rest(1, {}), drag::DragLaw::di_felice,
                            make_force_set(VansModel::B, PressureForm::total, {"drag", "buoyancy"}, true, false), fp, bt);
   evaluate_particle_forces(p, fluid_at_rest(1, {}), drag::DragLaw::di_felice,
                            make_force_set(VansModel::B, PressureForm::modified, {"drag", "buoyancy"}, true, false), fp, bm);
-  EXPECT_NEAR(bt.F_exchanged[0].z, expect.z, 1e-15 * expect.z);  // part of F^B_pf (spec §3.4)
+  EXPECT_NEAR(bt.F_exchanged[0].z, expect.z, 1e-15 * expect.z);  // part of F^B_pf (docs/theory/vans.md §3.3)
   EXPECT_NEAR(bm.F_local[0].z, expect.z, 1e-15 * expect.z);
   EXPECT_EQ(bm.F_exchanged[0].z, 0.0);
 }
@@ -130,15 +130,15 @@ TEST(ParticleForces, DragModelBAndVirtualMass) {
                            make_force_set(VansModel::B, PressureForm::modified, {"drag", "buoyancy", "virtual_mass"}, true, false), fp, out);
   const core::Vec3 w = fl.u[0] - p.v[0];
   const double K_A = drag::drag_K(drag::DragLaw::di_felice, {1e-3, norm(w), 0.7, kRhoF, kMu});
-  EXPECT_NEAR(out.K_p[0], K_A / 0.7, 1e-15 * K_A);  // K^B = K^A/α_f (spec §9.1)
+  EXPECT_NEAR(out.K_p[0], K_A / 0.7, 1e-15 * K_A);  // K^B = K^A/α_f (docs/theory/drag.md §5.1)
   const double V = 4.0 / 3.0 * kPi * 0.125e-9;
-  EXPECT_NEAR(out.m_added[0], 0.5 * kRhoF * V, 1e-20);  // c_VM = 0.5 (spec §10.4)
+  EXPECT_NEAR(out.m_added[0], 0.5 * kRhoF * V, 1e-20);  // c_VM = 0.5 (docs/theory/forces.md §6.5)
   for (int d = 0; d < 3; ++d)
     EXPECT_NEAR(out.F_exchanged[0][d], K_A / 0.7 * w[d] + 0.5 * kRhoF * V * fl.Du_Dt[0][d], 1e-15);
   EXPECT_EQ(out.alpha_used[0], 0.7);
 }
 
-// Interpolation (spec §7): trilinear reproduces a linear field exactly in the interior and across periodic
+// Interpolation (docs/theory/forces.md §6.1): trilinear reproduces a linear field exactly in the interior and across periodic
 // sides of a periodic-linear field; `none` gives the host cell; a particle on a cell vertex in a field
 // symmetric about that vertex gets no lateral component (to round-off).
 TEST(Interpolation, TrilinearAndCellValue) {
@@ -212,7 +212,7 @@ void fill_U(const grid::Grid& g, grid::BlockField<double>& U) {
 
 }  // namespace
 
-// Conservation (spec §4.2, §4.5): the fluid's total source Σ_c V_c (−K_pf U_c + f_exp) equals −Σ_i F_i,
+// Conservation (docs/theory/exchange.md §7.1, §7.4): the fluid's total source Σ_c V_c (−K_pf U_c + f_exp) equals −Σ_i F_i,
 // implicit and explicit, for any field U. The deposited integers of a particle add up exactly to
 // to_fixed(F_i), so the only loss is that one rounding, ≤ 2^-41 F_unit = 4.5e-18 N per particle, plus
 // double round-off of the cell sums (~1e-16 × Σ|F|): tolerance n_p · 2^-41 F_unit + 1e-14 Σ|F|.
@@ -303,7 +303,7 @@ TEST(Exchange, BitwiseIndependentOfTheSplit) {
   EXPECT_EQ(diff, 0);
 }
 
-// Smoothing of one particle's K_pf (spec §8, §14): the integral is kept, the centroid stays on the particle
+// Smoothing of one particle's K_pf (docs/theory/exchange.md §7.6, docs/theory/README.md §0.4): the integral is kept, the centroid stays on the particle
 // (no drift, no ring), K_pf decays monotonically away from its peak along each axis, and U_s equals the
 // particle velocity wherever K_pf > 0 (sums smoothed, not the ratio). Tolerances: round-off of ~40
 // explicit diffusion steps (1e-12 relative); the first moment is preserved by a symmetric flux stencil

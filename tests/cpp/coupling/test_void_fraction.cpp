@@ -1,4 +1,4 @@
-// Void-fraction models (spec physics §5), mean particle velocity (§6) and ∂α_f/∂t (§5.6):
+// Void-fraction models (docs/theory/void_fraction.md §4), mean particle velocity (§6) and ∂α_f/∂t (§5.6):
 // bitwise split independence, exact volume conservation, the divided model's host-cell
 // table (§5.3), trilinear weights and the Gaussian kernel's width in metres.
 #include <gtest/gtest.h>
@@ -94,7 +94,7 @@ TEST(VoidFraction, BitwiseIndependentOfTheSplit) {
 }
 
 // Σ_c (1 − α_f) V_c = Σ_i V_p exactly in fixed point (and to double round-off in SI) without clipping,
-// also with markers outside a wall (centre cell) and kernels mirrored at walls (spec §5.1, §5.5).
+// also with markers outside a wall (centre cell) and kernels mirrored at walls (docs/theory/void_fraction.md §4.1, §4.5).
 TEST(VoidFraction, ConservesParticleVolume) {
   parallel::Comm comm;
   const double r = 0.4e-3;  // V_p ≤ 0.27 V_c: no cell over-full, so nothing is clipped
@@ -131,7 +131,7 @@ TEST(VoidFraction, ConservesParticleVolume) {
   }
 }
 
-// alphaMin: a cell over-full of particles is floored; the lost volume is reported (spec §5.1).
+// alphaMin: a cell over-full of particles is floored; the lost volume is reported (docs/theory/void_fraction.md §4.1).
 TEST(VoidFraction, AlphaMinClipsAndReportsLostVolume) {
   parallel::Comm comm;
   const auto g = grid::Grid::uniform({0, 0, 0}, {3e-3, 3e-3, 3e-3}, {3, 3, 3});
@@ -151,7 +151,7 @@ TEST(VoidFraction, AlphaMinClipsAndReportsLostVolume) {
   EXPECT_NEAR(rep.alpha_min_seen, 1.0 - 4 * Vp / Vc, 5e-12);
 }
 
-// Host-cell α_f of `divided` for a sphere whose centre sweeps through one cell (spec §5.3 table):
+// Host-cell α_f of `divided` for a sphere whose centre sweeps through one cell (docs/theory/void_fraction.md §4.3 table):
 // cell-centre and origin (vertex-line) initial positions at V_cell/V_p = 3, 15, 30. The table has 4 digits.
 TEST(VoidFraction, DividedHostCellTable) {
   parallel::Comm comm;
@@ -181,7 +181,7 @@ TEST(VoidFraction, DividedHostCellTable) {
   }
 }
 
-// Trilinear (cloud-in-cell) weights, spec §5.4: a particle at a cell centre fills that cell; at a vertex
+// Trilinear (cloud-in-cell) weights, docs/theory/void_fraction.md §4.4: a particle at a cell centre fills that cell; at a vertex
 // each of the 8 cells gets 1/8; in between the weights are the products of 1 − |Δx|/Δx.
 TEST(VoidFraction, TrilinearWeights) {
   parallel::Comm comm;
@@ -207,7 +207,7 @@ TEST(VoidFraction, TrilinearWeights) {
 }
 
 // The diffusion (Gaussian) model spreads a particle with kernel exp(−r²/b²): centroid at the particle and
-// variance b²/2 per axis, in metres, whatever the mesh (spec §5.5). Sampling errors of the moments are
+// variance b²/2 per axis, in metres, whatever the mesh (docs/theory/void_fraction.md §4.5). Sampling errors of the moments are
 // ~exp(−π² b²/Δx²) (negligible for b ≥ 2Δx); what remains is the 3b cutoff: the tail mass beyond 3b is
 // erfc(3) = 2.2e-5 per side, so the centroid may move by ~2.2e-5 × 3b = 7e-5 b (tolerance 1e-4 b) and
 // the variance by ~2e-4 relative (tolerance 1e-3).
@@ -239,7 +239,7 @@ TEST(VoidFraction, DiffusionKernelWidthInMetres) {
   }
 }
 
-// Dense mean velocity ū_p = Σ w V v/Σ w V (spec §6): one particle gives its own velocity in every cell it
+// Dense mean velocity ū_p = Σ w V v/Σ w V (docs/theory/exchange.md §7.7): one particle gives its own velocity in every cell it
 // touches; two in one cell give the volume-weighted mean. Tolerance: fixed-point resolution / cell weight.
 TEST(VoidFraction, MeanParticleVelocity) {
   parallel::Comm comm;
@@ -270,7 +270,7 @@ TEST(VoidFraction, MeanParticleVelocity) {
   }
 }
 
-// ∂α_f/∂t between two coupling steps (spec §5.6): for a particle moving by v Δt inside one trilinear
+// ∂α_f/∂t between two coupling steps (docs/theory/void_fraction.md §4.7): for a particle moving by v Δt inside one trilinear
 // stencil, the rate in each cell is −(V_p/V_c) Δw_c/Δt with the analytic cloud-in-cell weights, and the
 // particle volume is conserved: Σ_c rate V_c = 0.
 TEST(VoidFraction, TimeDerivative) {
@@ -317,7 +317,7 @@ TEST(VoidFraction, RegistryAndBadInput) {
   EXPECT_THROW(VoidFraction(dc, comm, settings(VoidFractionModel::centre, 0.5e-3), 1.0), core::InputError);
 }
 
-// The 29 markers of `divided`: centre, 2 shells of 14 at s1 = 0.627607, s2 = 0.908528 (spec §5.3, 6 digits).
+// The 29 markers of `divided`: centre, 2 shells of 14 at s1 = 0.627607, s2 = 0.908528 (docs/theory/void_fraction.md §4.3, 6 digits).
 TEST(VoidFraction, DividedMarkerLayout) {
   const auto& m = divided_markers();
   EXPECT_EQ(core::norm(m[0]), 0.0);
@@ -328,7 +328,7 @@ TEST(VoidFraction, DividedMarkerLayout) {
   EXPECT_NEAR(core::norm(c), 0.0, 1e-15);
 }
 
-// α_p smoothing (spec §8: α_p is smoothed with the exchange sums): the particle volume is kept to round-off,
+// α_p smoothing (docs/theory/exchange.md §7.6: α_p is smoothed with the exchange sums): the particle volume is kept to round-off,
 // the field is the same on 1 and on 3×2×2 blocks (bitwise), and the peak solid fraction drops.
 #include "grainflow/coupling/exchange.hpp"
 TEST(VoidFraction, SmoothedSolidFractionConservedAndSplitIndependent) {

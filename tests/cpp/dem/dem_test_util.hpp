@@ -1,6 +1,6 @@
-// Shared helpers of the DEM tests: glass of spec physics.md §1.9 (3 mm set),
+// Shared helpers of the DEM tests: glass of Plenker (2020), Table 5.3 (3 mm set),
 // solver construction, and an independent RK4 integration of the damped
-// Hertz contact ODE (spec §1.4) for reference values.
+// Hertz contact ODE (docs/theory/contact.md §1.3) for reference values.
 #pragma once
 
 #include <algorithm>
@@ -40,7 +40,7 @@ inline DemConfig make_config(double dt, double e, double mu_s, double mu_r, Roll
 }
 
 // Damped Hertz contact ODE for the overlap δ(t) of a binary collision
-// (spec physics.md §1.4): m* δ'' = −k_n(δ) δ − γ_n(δ) δ', with
+// (docs/theory/contact.md §1.3): m* δ'' = −k_n(δ) δ − γ_n(δ) δ', with
 // k_n = (4/3) E* sqrt(R* δ), γ_n = −2 sqrt(5/6) β_e sqrt(2 E* sqrt(R* δ) m*),
 // δ(0) = 0, δ'(0) = v0 (approach speed). Integrated with classical RK4 at a
 // step far below the DEM step (h = t_c / 2e5), written independently of the

@@ -1,6 +1,6 @@
 // Particle changes between steps (DemSolver::change_particles), the removing
 // boundary, wall motion off and the clock reset: the actions of the packing
-// procedure (spec case-column-collapse §4).
+// procedure (docs/collapse.md §4).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -120,7 +120,7 @@ TEST(DemChange, InsertedParticleEqualsOneThatWasThere) {
 }
 
 // Freezing by flags: a falling sphere frozen at step 500 keeps its position
-// (frozen particles are not integrated, spec physics §1.7).
+// (frozen particles are not integrated, docs/theory/contact.md §1.8).
 TEST(DemChange, FreezingStopsIntegration) {
   parallel::Decomposition d;
   parallel::Comm comm;
@@ -181,7 +181,7 @@ TEST(DemChange, WallMotionOffAndClockReset) {
 }
 
 // Bad insertions after setup: outside the domain, and a particle so small
-// that the time step exceeds its bound (spec physics §1.8).
+// that the time step exceeds its bound (docs/theory/integration.md §2.4).
 // Tags are labels: set on every particle between steps, they follow their
 // particles through sorting, list rebuilds (2 blocks) and a checkpoint, and
 // the motion is bitwise that of the run whose change sets no tags.

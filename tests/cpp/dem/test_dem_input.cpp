@@ -1,5 +1,5 @@
 // Bad input is refused at entry with the case-file key, the value and the
-// allowed range; instabilities stop the run (spec physics.md §1.4, §1.8;
+// allowed range; instabilities stop the run (docs/theory/contact.md §1.3, docs/theory/integration.md §2.4;
 // ARCHITECTURE.md "Errors speak the user's language"). Also frozen particles
 // and the close-pair hook.
 #include <gtest/gtest.h>
@@ -92,7 +92,7 @@ TEST(DemInput, ParticlesAndWallsAreChecked) {
   EXPECT_EQ(input_error_key([&] { WallMotion::piecewise({{0.1, {{}}}}); }), "walls.motion.segments[0].t_start");
 }
 
-// Spec §1.8: Δt above 0.2 min(Δt_R, t_H) is refused, with the reason;
+// docs/theory/integration.md §2.4: Δt above 0.2 min(Δt_R, t_H) is refused, with the reason;
 // allow_large_dt runs anyway. 3 mm glass: 0.2 Δt_R = 1.77 µs.
 TEST(DemInput, TimeStepAboveTheBoundIsRefused) {
   parallel::Decomposition none;
@@ -110,7 +110,7 @@ TEST(DemInput, TimeStepAboveTheBoundIsRefused) {
       EXPECT_NE(m.find("Rayleigh"), std::string::npos) << m;
       EXPECT_NE(m.find("allow_large_dt"), std::string::npos) << m;
     }
-    // Values of the spec's table (§1.8, d = 3 mm): Δt_R = 8.85e-6 s, t_H(1 m/s) ≈ 3.6e-5 s.
+    // Values of the documented table (docs/theory/integration.md §2.4, d = 3 mm): Δt_R = 8.85e-6 s, t_H(1 m/s) ≈ 3.6e-5 s.
     EXPECT_NEAR(s.rayleigh_time(), 8.85e-6, 0.01e-6);
   }
   cfg.allow_large_dt = true;

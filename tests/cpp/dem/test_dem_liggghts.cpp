@@ -164,7 +164,7 @@ TEST(DemLiggghts, ClusterSettlesOnPlaneCdt) { expect_agrees("cluster_cdt"); }
 namespace gf::dem::test {
 namespace {
 
-// The spec's convention (physics.md §1.5 step 6: reset the pair history when
+// The documented convention (docs/theory/contact.md §1.10: reset the pair history when
 // the contact opens), history_lifetime = contact, is a different model: in
 // `cluster` pair (5,8) re-touches before the list rebuild, and LIGGGHTS keeps
 // its stale history (README F5; check_model.py's reset switch misses by

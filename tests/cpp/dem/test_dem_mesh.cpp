@@ -254,7 +254,7 @@ TEST(DemMesh, RollingOverFineMeshMatchesRectangle) {
   expect_same_trace(m, r, 1e-12);
 }
 
-// Restitution off a mesh (spec §1.4: e exactly with limit_force off, minus
+// Restitution off a mesh (docs/theory/contact.md §1.3: e exactly with limit_force off, minus
 // the velocity-Verlet error ≈ 0.1 % at ~100 steps per contact): on a tilted
 // face and on the vertex shared by six coplanar triangles (which must count
 // once). Issue tolerance 0.5 %.
@@ -314,8 +314,8 @@ TEST(DemMesh, RestitutionOffFaceAndSharedVertex) {
 }
 
 // Static Hertz force of a sphere at rest overlapping the mesh by δ at its
-// closest point p: F = (4/3) E* sqrt(r δ) δ along (x − p)/|x − p| (spec §1.2,
-// §1.4; no dashpot at zero velocity). Set-up evaluation only.
+// closest point p: F = (4/3) E* sqrt(r δ) δ along (x − p)/|x − p| (docs/theory/contact.md §1.1,
+// §1.3; no dashpot at zero velocity). Set-up evaluation only.
 struct StaticResult {
   Vec3 f;
   std::int64_t contacts;

@@ -1,6 +1,6 @@
 // Normal impact, sphere–sphere and sphere–wall, through the full solver:
 // restitution, contact duration and peak overlap against the damped-Hertz ODE
-// integrated independently (dem_test_util.hpp). Spec physics.md §1.4: with
+// integrated independently (dem_test_util.hpp). docs/theory/contact.md §1.3: with
 // limit_force off the dashpot gives restitution exactly e, so the only error
 // is the velocity-Verlet one (≈ −0.3 % at 50 steps/contact for e = 0.5); the
 // tests use ≈ 97 steps per contact, and the 0.5 % / 1 % tolerances of the
@@ -83,11 +83,11 @@ TEST_P(NormalImpact, RestitutionDurationPeakMatchOde) {
   const double e = std::get<1>(GetParam());
   const double v0 = 0.5;  // approach speed [m/s]
   const double m = sphere_mass(kR);
-  const double E_eff = kE / (2.0 * (1.0 - kNu * kNu));  // same material both sides (§1.2)
+  const double E_eff = kE / (2.0 * (1.0 - kNu * kNu));  // same material both sides (§1.1)
   const double R_eff = wall ? kR : 0.5 * kR;
   const double m_eff = wall ? m : 0.5 * m;
   const OdeResult ode = hertz_ode(E_eff, R_eff, m_eff, e, v0);
-  // The ODE itself reproduces e (spec §1.4: agreement to 1e-9 expected; 1e-6 allows for RK4 + interpolation).
+  // The ODE itself reproduces e (docs/theory/contact.md §1.3: agreement to 1e-9 expected; 1e-6 allows for RK4 + interpolation).
   EXPECT_NEAR(ode.restitution, e, 1e-6 * e);
   const double dt = ode.duration / 97.3;  // not a whole number of steps per contact
   const Impact sim = run_impact(wall, e, v0, dt);

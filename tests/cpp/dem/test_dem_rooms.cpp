@@ -65,7 +65,7 @@ TEST(DemRooms, NeighborListIsTheBruteForcePairSet) {
   EXPECT_GT(brute.size(), 300u);  // the test means something
   EXPECT_EQ(list_pairs(list, p), brute);
   EXPECT_EQ(list.size(), static_cast<std::int64_t>(brute.size()));
-  // Constants of each pair (§1.2, §1.6).
+  // Constants of each pair (docs/theory/contact.md §1.1, docs/theory/contact.md §1.5).
   for (std::size_t k = 0; k < list.pair_ij().size(); ++k) {
     const auto [i, j] = list.pair_ij()[k];
     const Pair& q = list.pairs()[k];

@@ -11,7 +11,7 @@ namespace gf::dem::test {
 namespace {
 
 // Total mechanical energy: kinetic + Hertz elastic energy (8/15) E* sqrt(R*) δ^{5/2}
-// of every pair and wall contact (the integral of the §1.4 spring force).
+// of every pair and wall contact (the integral of the contact.md §1.3 spring force).
 double mechanical_energy(const DemSolver& s, double box) {
   const auto& p = s.particles();
   const double E_eff = kE / (2 * (1 - kNu * kNu));
@@ -108,7 +108,7 @@ TEST(DemSystem, PeriodicWrap) {
   }
 }
 
-// The gate law of case-column-collapse.md §5.2 as a piecewise polynomial:
+// The gate law of docs/collapse.md §5 as a piecewise polynomial:
 // the wall's offset and velocity follow it, and a sphere resting on a floor
 // lifted at constant speed rides on it.
 TEST(DemSystem, MovingWallFollowsItsLaw) {
@@ -315,7 +315,7 @@ TEST(DemSystem, RectangleWallFaceEdgeAndOutside) {
   EXPECT_GT(vz[2], -v0);
 }
 
-// Added mass (spec physics §10.4): a force F on a free sphere gives dv/dt = F / (m_p + c_VM rho_f V_p)
+// Added mass (docs/theory/forces.md §6.5): a force F on a free sphere gives dv/dt = F / (m_p + c_VM rho_f V_p)
 // exactly (constant force, velocity Verlet is exact for it); gravity keeps m_p g. Here no gravity and a
 // constant external force through f_ext: after n steps v = n dt F / (m_p + m_a), to round-off.
 TEST(DemSystem, AddedMassDividesTheTranslationalUpdate) {

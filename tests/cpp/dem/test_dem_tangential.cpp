@@ -1,5 +1,5 @@
-// Tangential history spring and Coulomb cap (spec physics.md §1.5), rolling
-// resistance (§1.6), through the kernel and through the solver.
+// Tangential history spring and Coulomb cap (docs/theory/contact.md §1.4), rolling
+// resistance (§1.5), through the kernel and through the solver.
 #include <gtest/gtest.h>
 
 #include <cstdio>

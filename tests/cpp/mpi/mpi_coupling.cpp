@@ -1,7 +1,7 @@
 // The coupling layer on 2 ranks: void fraction and mean particle velocity of
 // particles on block edges and periodic corners are bitwise equal to a
 // 1-rank, 1-block reference that each rank computes alone (MPI_COMM_SELF),
-// for every void-fraction model (spec physics §5.1: identical α_f on 1, 2, 8 ranks).
+// for every void-fraction model (docs/theory/void_fraction.md §4.1: identical α_f on 1, 2, 8 ranks).
 #include <gtest/gtest.h>
 
 #include "../coupling/coupling_test_util.hpp"

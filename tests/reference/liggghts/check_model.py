@@ -9,7 +9,7 @@ Usage: python3 tests/reference/liggghts/check_model.py [case ...] [--frozen-mass
          [--history-at-setup yes|no] [--roll-history-at-setup yes|no|apply-not-store]
          [--pair-history-on-separation keep-until-rebuild|reset] [--roll-history-on-separation keep|reset]
 
-Written from the equations of physics.md §1-2 and the observed LIGGGHTS behaviour; no LIGGGHTS code.
+Written from the equations of docs/theory/contact.md §1-2 and the observed LIGGGHTS behaviour; no LIGGGHTS code.
 Pure Python (no numpy) so every operation is an IEEE double in a known order.
 """
 import argparse
@@ -56,10 +56,10 @@ class Model:
 
     def coeffs(self, ti, tj):
         Ei, Ej, ni, nj = self.E[ti], self.E[tj], self.nu[ti], self.nu[tj]
-        Ystar = 1.0 / ((1.0 - ni * ni) / Ei + (1.0 - nj * nj) / Ej)                       # physics.md 1.2
+        Ystar = 1.0 / ((1.0 - ni * ni) / Ei + (1.0 - nj * nj) / Ej)                       # docs/theory/contact.md §1.2
         Gstar = 1.0 / (2.0 * (2.0 - ni) * (1.0 + ni) / Ei + 2.0 * (2.0 - nj) * (1.0 + nj) / Ej)
         e = self.e[ti - 1][tj - 1]
-        beta = math.log(e) / math.sqrt(math.log(e) ** 2 + math.pi ** 2)                     # physics.md 1.4
+        beta = math.log(e) / math.sqrt(math.log(e) ** 2 + math.pi ** 2)                     # docs/theory/contact.md §1.3
         return Ystar, Gstar, beta, self.mu[ti - 1][tj - 1], self.mur[ti - 1][tj - 1]
 
     def contact(self, key, en, d, deltan, reff, meff, vr, ci, cj, wi, wj, ti, tj, setup, wall, roll_w):

@@ -11,9 +11,9 @@ For every case this script
 Usage:  python3 tests/reference/liggghts/generate.py [case ...]      (default: all cases)
 Needs:  the `liggghts` executable on PATH (apt-get install -y liggghts).
 
-The contact model is the one of physics.md §1: pair_style gran model hertz tangential history
+The contact model is the one of docs/theory/contact.md §1: pair_style gran model hertz tangential history
 rolling_friction epsd2 (tangential_damping on, limitForce off: the LIGGGHTS defaults), fix wall/gran with the
-same model for primitive planes, fix nve/sphere. Material type 1 = glass (physics.md §1.9, 3 mm), type 2 = the
+same model for primitive planes, fix nve/sphere. Material type 1 = glass (Plenker (2020), Table 5.3, 3 mm), type 2 = the
 wall material chosen here (a plexiglas-like solid, see WALL below).
 """
 import json
@@ -35,7 +35,7 @@ WALL = {"density": 1190.0, "youngs_modulus": 3.2e9, "poisson_ratio": 0.35}
 R3 = 1.5e-3  # m, radius of the 3 mm glass spheres
 
 # LIGGGHTS settings common to every case (recorded in setup.json["liggghts"]).
-SKIN = 0.75e-3  # m = 0.5 r_p, physics.md §2.2
+SKIN = 0.75e-3  # m = 0.5 r_p, docs/theory/integration.md §2.3
 
 
 def pair_table(pp, pw, ww=None):
@@ -278,7 +278,7 @@ def setup_json(case):
         "units": "SI",
         "generated_by": "tests/reference/liggghts/generate.py",
         "liggghts_package": "liggghts " + liggghts_version() + " (LIGGGHTS-PUBLIC 3.8.0)",
-        "materials": {"1": dict(GLASS, name="glass (physics.md 1.9, 3 mm)"),
+        "materials": {"1": dict(GLASS, name="glass (3 mm, docs/collapse.md §3)"),
                       "2": dict(WALL, name="wall (plexiglas-like; density unused)")},
         "pair": {"restitution": case["restitution"], "friction": case["friction"],
                  "rolling_friction": case["rolling_friction"],

@@ -53,29 +53,29 @@ from grainflow.analysis import collapse as C  # noqa: E402
 from grainflow.analysis.collapse_setup import fixed_layer_positions  # noqa: E402
 
 # --- the set-up (docs/collapse-liggghts.md) ----------------------------------------------------------------
-D_P = 0.003                 # particle diameter [m] (spec case-column-collapse §3, 3 mm)
+D_P = 0.003                 # particle diameter [m] (docs/collapse.md §3, 3 mm)
 R_P = 0.5 * D_P             # radius [m]
 RHO = 2500.0                # particle density [kg/m^3]
 E_Y = 2149.4e6              # Young's modulus of glass and of the walls [Pa] (Table 5.3; walls = particles, §6.1)
 NU = 0.3                    # Poisson ratio [-]
-E_REST = 0.98               # restitution, all pairs [-] (fast dry set, §6.1)
+E_REST = 0.98               # restitution, all pairs [-] (fast dry set, docs/collapse.md §3)
 MU_PP = 0.48                # sliding friction particle-particle [-]
-MU_PW = 0.5                 # sliding friction particle-wall [-] (fast dry, final set, §6.1)
-MU_R = 0.007                # rolling friction, particle-particle and particle-wall [-] (§6.1, §8)
+MU_PW = 0.5                 # sliding friction particle-wall [-] (fast dry, final set, docs/collapse.md §3)
+MU_R = 0.007                # rolling friction, particle-particle and particle-wall [-] (docs/collapse.md §3, docs/collapse.md §3)
 LENGTH = 0.25               # tank length L [m]: the tests' 25 cm (at 12.5 cm the front reached the far wall)
-WIDTH = 0.027               # periodic slice W = 9 d [m] (near the 10 d rule of spec §4)
+WIDTH = 0.027               # periodic slice W = 9 d [m] (near the 10 d rule of docs/collapse.md §4)
 TOP = 0.125                 # closed top [m]
 X0 = 0.031                  # gate position = column length [m] (collapse_fast_3mm_small: X0, H0 halved)
 H0 = 1.7 * X0               # nominal column height above the layer [m] (a = 1.7)
 Z_EDGE = 1.5 * D_P          # lower edge of the gate [m] (on top of the fixed layer, as the shipped cases)
-V_GATE = 0.8                # constant lift speed [m/s] (the plateau of the fast gate law, spec §5.2)
+V_GATE = 0.8                # constant lift speed [m/s] (the plateau of the fast gate law, docs/collapse.md §5)
 T_START = 1e-30             # start of the lift in grainflow [s] (see case_toml; t - T_START == t for t >= DT)
 V_TRIGGER = 0.802           # speed of LIGGGHTS' rebuild-trigger mesh [m/s] (see write_gate_stl, README G2)
 # Top of the LIGGGHTS box [m]: it must hold the lifted gate and trigger mesh to the end (the trigger's top is at
 # TOP + 0.01 + V_TRIGGER t: t_end <= 2.8 s). 2.4 = 4 x the 0.6 m of the 0.5 s study: the neighbour and sort bins
 # in z keep their size and order, and 3000 steps of packing 1 gave bitwise the same particles with both boxes.
 BOX_TOP = 2.4
-DT = 1e-6                   # DEM step [s] (spec §3; 0.56 of 0.2 Rayleigh time)
+DT = 1e-6                   # DEM step [s] (docs/collapse.md §3; 0.56 of 0.2 Rayleigh time)
 SKIN = 0.5 * R_P            # neighbour skin [m] (both codes)
 T_SETTLE = 0.3              # settling time of the packings [s]
 T_END = 0.5                 # collapse duration after the gate starts [s] (default; --t-end sets it, see set_t_end)
@@ -633,7 +633,7 @@ def extend_run(seed: int, work: Path, code: str) -> None:
 # --- reduction (the same functions for both codes) ----------------------------------------------------------
 
 def frame_summary(fr: dict) -> dict:
-    """Final-deposit numbers of one frame: spec §9 procedures of grainflow.analysis.collapse."""
+    """Final-deposit numbers of one frame: docs/collapse.md §6 procedures of grainflow.analysis.collapse."""
     x, typ = np.asarray(fr["x"], float).copy(), np.asarray(fr["type"])
     x[:, 1] = np.mod(x[:, 1], WIDTH)
     r = np.full(len(x), R_P)

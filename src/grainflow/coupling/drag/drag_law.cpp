@@ -42,7 +42,7 @@ DragLaw drag_law_from_name(const std::string& name) {
   for (const auto& s : sorted)
     if (edit_distance(name, s) < edit_distance(name, nearest)) nearest = s;
   throw core::InputError("coupling.drag", "\"" + name + "\"", allowed, "",
-                         "unknown drag law (spec physics §9); did you mean \"" + nearest + "\"?");
+                         "unknown drag law (docs/theory/drag.md §5); did you mean \"" + nearest + "\"?");
 }
 
 double drag_law_alpha(DragLaw law, double alpha_f) {

@@ -2,7 +2,7 @@
 // mapped once to an enum, then to the law's kernel struct by with_drag_law()
 // outside the particle loop (STYLE.md §3.3: no dispatch per particle).
 // Every law returns K^A_p [kg/s] (Model A, F_D = K^A_p (u − v_p)); Model B uses
-// K^B_p = K^A_p/α_f with the law's clamped α_f (spec physics §9.1).
+// K^B_p = K^A_p/α_f with the law's clamped α_f (docs/theory/drag.md §5.1).
 // How to add a law, in three steps:
 //   1. write coupling/drag/<name>_kernel.hpp with a struct holding `name`, GF_HD `K_A(const DragInput&)` and
 //      GF_HD `alpha(double)` (the α_f the law uses after its clamp), and include it below;
@@ -60,7 +60,7 @@ decltype(auto) with_drag_law(DragLaw law, F&& f) {
   return f(SchillerNaumann{});  // unreachable: every enum value is handled above
 }
 
-// K_p of law L in the model convention: K^A, or K^B = K^A/α_f with the law's α_f (spec §9.1); α_f ≤ 1
+// K_p of law L in the model convention: K^A, or K^B = K^A/α_f with the law's α_f (docs/theory/drag.md §5.1); α_f ≤ 1
 // is guarded for Schiller–Naumann, which has no clamp.
 template <class L>
 GF_HD inline double model_K(const DragInput& in, bool model_b) {
@@ -70,7 +70,7 @@ GF_HD inline double model_K(const DragInput& in, bool model_b) {
   return K / (a < 1.0 ? a : 1.0);
 }
 
-// The α_f a law actually uses (its clamp, spec §9.9); Schiller–Naumann ignores α_f (returns the input).
+// The α_f a law actually uses (its clamp, docs/theory/drag.md §5.9); Schiller–Naumann ignores α_f (returns the input).
 double drag_law_alpha(DragLaw law, double alpha_f);
 
 // One particle outside any loop (tests, Python, reports): K_p [kg/s] for Model A, or Model B (K^A/α_f, α_f clamped).
