@@ -23,7 +23,7 @@ option(GF_NATIVE "Compile for the host CPU (-march=native); off for portable bui
 # correctly rounded either way; NaN and Inf still propagate and isfinite() still
 # sees them): they let GCC inline sqrt without the errno call and evaluate both
 # sides of a select, which the vectorised DEM pair kernel needs (bench/RESULTS.md,
-# dem, session 2). They must follow -fno-fast-math, which turns -fmath-errno on.
+# dem, 2026-12-14). They must follow -fno-fast-math, which turns -fmath-errno on.
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -fno-fast-math -fno-math-errno -fno-trapping-math)
 if(GF_NATIVE)
   # No FMA contraction: a native build computes the same bits as a portable one

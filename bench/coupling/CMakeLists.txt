@@ -1,4 +1,4 @@
-# grainflow coupling benchmark (issue 6): bench/run coupling calls
+# grainflow coupling benchmark: bench/run coupling calls
 #   gf_bench_coupling PACKING.csv [--warmup N] [--intervals N] [--smoothing-intervals N]
 add_executable(gf_bench_coupling gf_bench_coupling.cpp)
 target_link_libraries(gf_bench_coupling PRIVATE gf_coupling)

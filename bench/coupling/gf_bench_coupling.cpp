@@ -1,4 +1,4 @@
-// bench/run coupling — cost of the CFD-DEM coupling stages per particle and coupling interval (issue 6).
+// bench/run coupling — cost of the CFD-DEM coupling stages per particle and coupling interval.
 // Case: the settled 18,500-sphere column of bench/run dem (tests/data/bench/dem_packing_3mm.csv, 3 mm glass,
 // box 93 x 30 mm, y periodic, walls at x = 0, 93 mm and a floor), in water with an upward inflow of 5 mm/s
 // (below minimum fluidisation, the bed stays put): divided void fraction, Di Felice drag, Model B, modified

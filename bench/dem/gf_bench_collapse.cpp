@@ -1,5 +1,5 @@
 // gf_bench_collapse — parallel speed-up of the DEM engine on a collapsing
-// column (issue 3: "≥ 1.8× on 2 cores over 1 core for a collapsing column").
+// column (goal: ≥ 1.8× on 2 cores over 1 core for a collapsing column).
 // The settled column of the `bench/run dem` packing (18.5k glass spheres of
 // 3 mm in x ∈ [0, 93 mm], y periodic 30 mm) is released at t = 0: the wall
 // at x = 93 mm is gone and the column spreads along +x over a floor 0.4 m

@@ -1,4 +1,4 @@
-// grainflow side of the fluid benchmark (issue #5, `bench/run fluid`):
+// grainflow side of the fluid benchmark (`bench/run fluid`):
 // 3-D lid-driven cavity, N³ cells, L = 0.1 m, lid U = 1 m/s along x on the
 // top (z+) wall, ν = 0.01 m²/s (Re = 10, OpenFOAM's cavity tutorial
 // extended to 3-D), from rest, Δt = 0.5 L/(N U). Prints one line per step

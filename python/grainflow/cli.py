@@ -217,7 +217,7 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--quick", action="store_true", help="the quick matrix (a few minutes on one core); "
                    "fluidisation: 400 spheres, 3 velocities, Gidaspow (~2 min)")
     v.add_argument("--gate", action="store_true",
-                   help="the gated configuration of issue 6 (diffusion void fraction, correction off/on; 144 runs)")
+                   help="the gated configuration (diffusion void fraction, correction off/on; 144 runs)")
     v.add_argument("--void-fraction", default="trilinear",
                    choices=VOID_FRACTION_MODELS,
                    help="void-fraction model (diffusion: bandwidth 2 d_p)")

@@ -1,4 +1,4 @@
-"""grainflow against LIGGGHTS 3.8 on a small fast column collapse (issue 4, "Cross-check against LIGGGHTS").
+"""grainflow against LIGGGHTS 3.8 on a small fast column collapse (the cross-check against LIGGGHTS).
 
 The LIGGGHTS side is committed (tests/data/liggghts_collapse/, made by
 tests/reference/liggghts_collapse/generate.py; set-up and results in docs/collapse-liggghts.md): 9 packings
@@ -78,7 +78,7 @@ def test_early_collapse_matches_liggghts_particle_by_particle(gen, tmp_path):
         f"max {mx:.3e} m (tol {EARLY_MAX_TOL})")
 
 
-SEEDS = tuple(str(k) for k in range(1, 9 + 1))  # 1-5 the first study, 6-9 added in session 4
+SEEDS = tuple(str(k) for k in range(1, 9 + 1))  # 1-5 the first study, 6-9 added later with the same procedure
 
 
 def test_reference_statistics_are_complete(ref):

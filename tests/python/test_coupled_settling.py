@@ -92,7 +92,7 @@ def _distance_to_fraction(z0: float, r: np.ndarray, v_target: float) -> float:
 
 
 def test_acceleration_distance_matches_the_ode(trace):
-    """Transient (issue 6): the distance to reach 95 % of v_s matches the single-particle ODE within 5 %.
+    """Transient: the distance to reach 95 % of v_s matches the single-particle ODE within 5 %.
 
     ODE: grainflow.settling_ode.settle, the same Di Felice law at α_f = 1 in fluid at rest, RK4, no Basset force.
     The run has no virtual mass, so it is compared with the ODE at c_VM = 0 (the virtual-mass run is the next test); the ODE at c_VM = 0.5 (+20 % inertia for glass in water) is ≈ 20 %
@@ -126,7 +126,7 @@ def _virtual_mass_case(folder):
 
 
 def test_acceleration_distance_with_virtual_mass(trace, tmp_path):
-    """Transient with virtual mass (issue 6; docs/settling-legacy.md §6, docs/settling.md §7 test 4): the same case with
+    """Transient with virtual mass (docs/settling-legacy.md §6, docs/settling.md §7 test 4): the same case with
     "virtual_mass" in the force list (c_VM = 0.5: the DEM integrates with m_p + c_VM ρ_f V_p, the coupler adds the
     explicit c_VM ρ_f V_p Du/Dt) reaches 95 % of v_s at the distance of the ODE with c_vm = 0.5 within 5 %.
 

@@ -1,5 +1,5 @@
-"""Coupled CFD-DEM on 2 MPI ranks stacked in z equals 1 rank (issue 6: "1 rank and 2 ranks stacked in z give
-the same v_s(z)").
+"""Coupled CFD-DEM on 2 MPI ranks stacked in z equals 1 rank (target: 1 rank and 2 ranks stacked in z give
+the same v_s(z)).
 
 The 3 mm sphere of cases/settling_3mm is released 1 cm above the cut between the two ranks' blocks and falls
 through it: the fluid solves (hypre) and the particle's migration, ghost copies and deposition then involve

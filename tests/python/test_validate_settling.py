@@ -2,7 +2,7 @@
 
 The fast test runs the cheapest cell of the quick matrix (3 mm, V_cell/V_p = 30, corner: ~4 s) through the same
 code path and checks its physics against the isolated-sphere Schiller–Naumann terminal velocity (H1, 0.3657 m/s)
-within 2 % (coupled single sphere at V_cell/V_p >= 15: issue 6 gate; measured +0.1 %). The whole quick matrix
+within 2 % (coupled single sphere at V_cell/V_p >= 15: the gate; measured +0.1 %). The whole quick matrix
 (8 runs, ~1.5 min) is slow tier.
 """
 
@@ -49,11 +49,11 @@ def test_reference_formulas_against_spec_table():
 
 
 def test_gated_configuration_small_sphere(tmp_path):
-    """Issue 6 gate, fast version: 0.5 mm at V_cell/V_p = 30, diffusion void fraction (b = 2 d), Model A, buoyancy
+    """The gate, fast version: 0.5 mm at V_cell/V_p = 30, diffusion void fraction (b = 2 d), Model A, buoyancy
     on, two-way, centre and corner (~4 s each). With the self-disturbance correction (Oseen form): within 2 % of
     the isolated Schiller–Naumann v_s and a position spread <= 1 % (gate at V_cell/V_p >= 15); without it the
     mean |error| is at least 3x larger (the issue's requirement; measured 2026-12-15 in this 12 d quick box:
-    +2.25/+0.92 % off, -0.00/-0.09 % on; session 3's correction without the volume flow and the interpolation
+    +2.25/+0.92 % off, -0.00/-0.09 % on; the earlier correction without the volume flow and the interpolation
     factor gave +0.47/-0.42 %). One-way (fluid at rest, correction on): within 0.5 % (only the own volume in α_f
     is removed; measured -0.00 %)."""
     err = {}
@@ -75,7 +75,7 @@ def test_gated_configuration_small_sphere(tmp_path):
 
 def test_smoothing_with_correction(tmp_path):
     """Exchange smoothing (l = 3 d) together with the self-disturbance correction: the correction takes the
-    smoothed kernel width √(b² + 4 l²), so the two no longer over-correct (session 3, with the unsmoothed width:
+    smoothed kernel width √(b² + 4 l²), so the two no longer over-correct (earlier, with the unsmoothed width:
     -1.5 ... -1.9 % at 0.5 mm). 0.5 mm, V_cell/V_p = 30, centre, Model A (~10 s): within 0.5 %, the gate's
     one-way tolerance, a quarter of the over-correction it replaces (measured 2026-12-15: -0.17 %)."""
     run = SettlingRun(0.5e-3, 30.0, "centre", "schiller_naumann", "A", "diffusion", True, smoothing=3.0)
@@ -100,7 +100,7 @@ def test_quick_matrix(tmp_path):
     assert len(rows) == len(quick_matrix()) == 8
     for r in rows:
         assert r["terminal"] == "True", r
-        # Issue 6 targets: within 5 % at V_cell/V_p = 3 and 2 % at >= 15 for the gated configuration. This
+        # Targets: within 5 % at V_cell/V_p = 3 and 2 % at >= 15 for the gated configuration. This
         # default matrix (trilinear, no correction) is reported, not gated; bound it by 25 % so that a broken
         # coupling (or missing buoyancy: +33 % at 3 mm) fails.
         assert abs(float(r["rel_err"])) < 0.25, r
@@ -108,7 +108,7 @@ def test_quick_matrix(tmp_path):
 
 @pytest.mark.slow
 def test_gate_matrix(tmp_path):
-    """Issue 6 gate, targeted set (validate.settling.gate_matrix: d 0.5/1/3/6 mm x V_cell/V_p 3/15/30 x
+    """The gate, targeted set (validate.settling.gate_matrix: d 0.5/1/3/6 mm x V_cell/V_p 3/15/30 x
     centre/corner x Models A/B x correction off/on, two-way; one-way at the centre) in the issue's 30 x 30 x 70 d
     domain (hours on one core; 6 mm is Froude-similar to 3 mm).
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Accuracy figures of an OpenFOAM icoFoam run of the fluid benchmark (issue #5).
+"""Accuracy figures of an OpenFOAM icoFoam run of the fluid benchmark.
 
     foam_fields.py CASE_DIR
 

@@ -1,4 +1,4 @@
-"""Liquid fluidisation validation (issue 6, slow tier "reported, not gated"): minimum fluidisation velocity
+"""Liquid fluidisation validation (slow tier, "reported, not gated"): minimum fluidisation velocity
 against Ergun and Wen–Yu, hindered settling (bed expansion) against Richardson–Zaki.
 
 Every run is a case file written under ``DIR/runs/<name>/`` and run through :class:`grainflow.Simulation`, the
@@ -594,7 +594,7 @@ def _pct(a: float, b: float) -> str:
 def _summary(rows: list[dict], col: Column, bed: dict, umf: dict, rz: dict, out: Path, quick: bool) -> Path:
     L = [f"# grainflow validate fluidisation{' --quick' if quick else ''}", "",
          f"Written {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} by grainflow.validate.fluidisation. "
-         "Reported, not gated (issue 6 slow tier). Set-up and equations: docs/fluidisation.md.", "",
+         "Reported, not gated (slow tier). Set-up and equations: docs/fluidisation.md.", "",
          f"* column: {col.n_particles} glass spheres d = {1e3 * D_P:g} mm, periodic {1e3 * col.width:g} mm square, "
          f"cells {col.cells_xy} x {col.cells_xy} x {col.n_cells_z} ({1e3 * col.width / col.cells_xy:g} x "
          f"{1e3 * col.width / col.cells_xy:g} x {1e3 * CELL_Z:g} mm), Model {VANS_MODEL}, {VOID_FRACTION} void "

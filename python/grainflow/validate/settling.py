@@ -1,4 +1,4 @@
-"""Single-sphere settling validation (issue 6 "The settling benchmark", spec case-settling.md).
+"""Single-sphere settling validation (the settling benchmark, spec case-settling.md).
 
 Each run is a case file written under ``DIR/runs/<name>/`` and run through :class:`grainflow.Simulation`, so the
 benchmark exercises the same path as a user's case. Set-up per run (documented choices):
@@ -87,7 +87,7 @@ BENCH_WIDTH_D, BENCH_HEIGHT_D = 30.0, 70.0
 def gate_matrix(diameters=(0.5e-3, 1e-3, 3e-3, 6e-3), ratios=(3.0, 15.0, 30.0), positions=("centre", "corner"),
                 models=("A", "B"), drag="schiller_naumann", width_d=BENCH_WIDTH_D,
                 height_d=BENCH_HEIGHT_D) -> list[SettlingRun]:
-    """The targeted set of issue 6's gate: diffusion void fraction (b = 2 d), correction off/on, one- and
+    """The targeted set of the gate: diffusion void fraction (b = 2 d), correction off/on, one- and
     two-way (one-way at the centre position only: the fluid stays at rest, the position enters through α_f),
     in the issue's 30 × 30 × 70 d domain."""
     runs = []

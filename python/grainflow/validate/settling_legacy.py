@@ -1,4 +1,4 @@
-"""Legacy reproduction of the dissertation's settling runs (issue 6; docs/settling-legacy.md §1, docs/settling.md §3, §4, docs/settling-legacy.md §6).
+"""Legacy reproduction of the dissertation's settling runs (docs/settling-legacy.md §1, docs/settling.md §3, §4, docs/settling-legacy.md §6).
 
 The legacy configuration is what the dissertation ran (docs/settling.md §3): **no buoyancy** (the named case
 option ``coupling.buoyancy = false`` with ``legacy_no_buoyancy = true``; the force set is drag only), the

@@ -137,7 +137,7 @@ CouplingReport CfdDemCoupler::step() {
   }
   // Virtual mass: the DEM integrates the implicit part −m_add dv/dt as added mass, whose reaction +m_add Δv/Δt_c
   // over the last interval (Δv = v − v_couple, v_couple the velocity at its start) the fluid receives now: one
-  // interval late, as it is known only after the DEM steps (issue 6 allows one interval of lag). Only the fluid
+  // interval late, as it is known only after the DEM steps (one interval of lag is allowed). Only the fluid
   // side: f_new already holds the particle's force.
   if (cfg_.forces.virtual_mass && have_prev_ && fluid_ && cfg_.two_way)
     for (std::size_t i = 0; i < n; ++i)

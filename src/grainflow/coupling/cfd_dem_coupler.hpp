@@ -6,8 +6,8 @@
 // solver's fields, and the fluid does not feel them. The DEM applies gravity m g; buoyancy comes from the
 // force set. The DEM holds f_ext over the interval (explicit DEM-side drag, docs/theory/exchange.md §7.5 "explicit"): stable
 // for Δt_c < 2 m_p/K_p; the implicit DEM-side drag needs K_p and u@p in the DEM (not yet there).
-// Impulse balance (docs/theory/exchange.md §7.4, issue 6), two-way: the fluid step comes before the DEM steps, so the held force
-// includes the fluid's implicit response, F_i + K_p,i Σ_c w_ic (Û^{n+1} − Û^n)_c (FluidExchangeMap), and the
+// Impulse balance (docs/theory/exchange.md §7.4), two-way: the fluid step comes before the DEM steps, so the held
+// force includes the fluid's implicit response, F_i + K_p,i Σ_c w_ic (Û^{n+1} − Û^n)_c (FluidExchangeMap), and the
 // first half kick of the interval already uses the new force; the particles then get exactly the impulse the
 // fluid's exchange term took, interval by interval (tests/cpp/coupling/test_impulse_balance.cpp).
 // Docs: docs/models/forces/exchange.md.

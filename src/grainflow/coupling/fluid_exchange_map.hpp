@@ -1,6 +1,6 @@
 // gf::coupling::FluidExchangeMap — how the VANS solver turns the cell exchange fields into face sources,
 // seen from the coupling side, so that the impulse the fluid takes equals the impulse the particles get
-// (docs/theory/exchange.md §7.4; issue 6 "impulse balance").
+// (docs/theory/exchange.md §7.4, the impulse balance).
 // The solver (cfd/vans_solver.hpp, vans_step.cpp) applies on each solved face F along d
 //   s_F = −K_F u_F^{n+1} + ½ (f_P + f_W),   K_F = Σ_{c ∈ {P, W}} κ_cF K_c,
 //   κ_cF = ½ aF/α_c (Model B) or ½ (aF/α_c)² (Model A), aF = ½ (α_P + α_W)   (its series face K_pf),

@@ -66,7 +66,7 @@ struct ParticleFluidForces {
   core::Vec3 total(int i) const { return F_exchanged[i] + F_local[i]; }
 };
 
-// sd: optional self-disturbance correction of α_f, u and ∇p (spec: issue 6; docs/models/forces/self_disturbance.md).
+// sd: optional self-disturbance correction of α_f, u and ∇p (docs/models/forces/self_disturbance.md).
 void evaluate_particle_forces(const dem::ParticleStore& p, const FluidAtParticles& fluid, drag::DragLaw law,
                               const ForceSet& fs, const FluidProperties& fp, ParticleFluidForces& out,
                               const SelfDisturbanceFactors* sd = nullptr);

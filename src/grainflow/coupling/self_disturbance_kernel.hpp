@@ -16,7 +16,7 @@
 //    the continuity flow (V_p g/3) w_u (undisturbed_slip's s_3). Transient terms are not included.
 //  * pressure gradient: the Stokeslet's own ∇p at its centre is F_fluid g/3 with g the kernel density
 //    there (derived: ∇²p = ∇·f, isotropy), e.g. −F_p/(3 V_cell) for a one-cell deposit: the 11 % of the
-//    drag at V_cell/V_p = 3 that issue 6 quotes.
+//    drag at V_cell/V_p = 3.
 //  * void fraction: the kernel estimate of the solid fraction includes the particle itself with weight
 //    V_p g; removing it leaves an unbiased estimate of the other particles' fraction.
 // Docs: docs/models/forces/self_disturbance.md.

@@ -92,7 +92,7 @@ double cavity_deviation(int n, double Re, double dt, int max_steps, bool high_re
 }
 
 TEST(Cavity, GhiaRe100On64) {
-  // Issue #5 tolerance: 2 % of U at Re = 100 on 64² (Ghia's 129² multigrid
+  // Tolerance: 2 % of U at Re = 100 on 64² (Ghia's 129² multigrid
   // solution is grid-converged to well below that).
   EXPECT_LT(cavity_deviation(64, 100.0, 0.01, 6000, false), 0.02);
 }

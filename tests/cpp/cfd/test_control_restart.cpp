@@ -47,7 +47,7 @@ TEST(Channel, MeanSuperficialVelocityController) {
     if (k >= 100) worst_late = std::max(worst_late, std::abs(s->mean_superficial_velocity(0) - 0.1) / 0.1);
   }
   std::printf("controller: max relative deviation after step 100: %.3e, G = %.5g Pa/m\n", worst_late, s->drive_gradient());
-  // Issue #5: held within 0.1 % (after the start-up transient of 100 steps = 5 s).
+  // Target: held within 0.1 % (after the start-up transient of 100 steps = 5 s).
   EXPECT_LT(worst_late, 1e-3);
 }
 

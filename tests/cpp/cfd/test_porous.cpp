@@ -58,7 +58,7 @@ double porous_pressure_drop_error(VansModel model) {
 }
 
 TEST(Porous, ErgunPressureDropModelA) {
-  // Issue #5: within 1 %. With the series face value of K_pf the viscous
+  // Target: within 1 %. With the series face value of K_pf the viscous
   // drop is exact; what remains are the inertial (Bernoulli) and viscous
   // stresses at the two bed faces, which cancel to < 1e-6 here.
   EXPECT_LT(porous_pressure_drop_error(VansModel::A), 0.01);
@@ -107,7 +107,7 @@ void hydrostatic_check(VansModel model, bool open_top) {
   double umax = 0.0;
   for (int d = 0; d < 2; ++d)
     testing::for_faces(*s, d, [&](double& u, const core::Vec3&, int, int, int, int) { umax = std::max(umax, std::abs(u)); });
-  // Issue #5: spurious velocity below 1e-10 m/s.
+  // Target: spurious velocity below 1e-10 m/s.
   EXPECT_LT(umax, 1e-10) << "model " << (model == VansModel::A ? 'A' : 'B') << " open top " << open_top;
   // The reported total pressure is hydrostatic, p(y) = p_top + ρ g (H − y),
   // with p_top = 0 at the atmosphere; in the closed box up to a constant.

@@ -1,7 +1,7 @@
 // The coupling loop (cfd_dem_coupler.hpp), one-way: a single glass sphere released from rest in water at
 // rest (periodic box, V_cell/V_p = 15, trilinear void fraction with the self-disturbance correction, which in
 // one-way coupling removes only the sphere's own volume from α_f) reaches each law's isolated-sphere terminal
-// velocity (root of K_p(w) w = (ρ_p − ρ_f) V_p g, docs/settling.md §6) within 0.5 % (issue 6 one-way gate).
+// velocity (root of K_p(w) w = (ρ_p − ρ_f) V_p g, docs/settling.md §6) within 0.5 % (the one-way gate).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Dense checks (issue 6; docs/theory/README.md §0.4 items 7 and 9): a laterally periodic fixed random bed of 3 mm glass
+// Dense checks (docs/theory/README.md §0.4 items 7 and 9): a laterally periodic fixed random bed of 3 mm glass
 // spheres (n ≈ 0.45) with upward flow through the whole coupled chain (void fraction, trilinear interpolation,
 // Ergun drag, implicit exchange, VANS solver), and the void-fraction volume balance of a dense bed.
 // Bed: a window x ∈ [30, 60] mm (10 d), y ∈ [0, 30] mm (periodic, 10 d), centres z ∈ [30, 90] mm (20 d) of the

@@ -1,4 +1,4 @@
-// Impulse balance of the two-way coupling (issue 6; docs/theory/exchange.md §7.4): in a closed box without gravity the
+// Impulse balance of the two-way coupling (docs/theory/exchange.md §7.4): in a closed box without gravity the
 // impulse the particles receive from the exchanged forces equals minus the impulse the fluid's exchange term
 // takes, interval by interval, to round-off. A closed box is the hard case: its wall faces are not solved, so
 // a cell next to a wall passes on only half of a cell source unless the coupler scales it (φ, FluidExchangeMap),

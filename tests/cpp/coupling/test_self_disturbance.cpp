@@ -62,7 +62,7 @@ TEST(SelfDisturbance, GaussianStokesletCentreValue) {
 }
 
 // Pressure gradient: for a one-cell deposit (g = 1/V_cell) the own ∇p force −V_p ∇p_self is V_p/(3 V_cell)
-// of the drag, 1/9 = 11 % at V_cell/V_p = 3 (issue 6); the correction removes exactly that. α_f: the own
+// of the drag, 1/9 = 11 % at V_cell/V_p = 3; the correction removes exactly that. α_f: the own
 // volume is removed, an isolated particle sees α_f = 1.
 TEST(SelfDisturbance, PressureGradientAndVoidFraction) {
   const double d = 1e-3, Vp = kPi * d * d * d / 6, Vc = 3 * Vp, g = 1.0 / Vc;

@@ -1,5 +1,5 @@
 // DemSolver against LIGGGHTS 3.8 on the committed few-particle reference cases
-// (issue 3; tests/reference/liggghts/README.md, findings F1–F8). Each case's
+// (tests/reference/liggghts/README.md, findings F1–F8). Each case's
 // setup.json is rebuilt as a DemSolver system (materials per type, 0-based;
 // planes; frozen particles with kFrozen; the same dt, skin and gravity),
 // integrated, and compared with trajectory.csv at every output step.
@@ -7,7 +7,7 @@
 // Measure (as check_model.py): for x, v and ω separately, max over output
 // steps, particles and components of |grainflow − LIGGGHTS|, divided by the
 // largest magnitude of that quantity in the LIGGGHTS run.
-// Tolerance 1e-8 (issue 3): the independent Python model of the README
+// Tolerance 1e-8: the independent Python model of the README
 // reproduces LIGGGHTS to ≤ 3e-13, so an implementation of the same algorithm
 // differs from LIGGGHTS only by round-off (different summation order, a
 // different but equivalent grouping of products); 1e-8 leaves room for the
@@ -143,7 +143,7 @@ Deviation run_case(const std::string& name, ContactOptions contact = {}) {
   return dev;
 }
 
-constexpr double kTol = 1e-8;  // issue 3; see the header for why
+constexpr double kTol = 1e-8;  // see the header for why
 
 void expect_agrees(const std::string& name) {
   const Deviation d = run_case(name);

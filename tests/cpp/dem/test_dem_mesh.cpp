@@ -1,4 +1,4 @@
-// Triangle-mesh walls (issue 4): STL round trip and malformed input; a flat
+// Triangle-mesh walls: STL round trip and malformed input; a flat
 // two-triangle square against the equivalent rectangle wall (resting, on the
 // shared diagonal, rolling across it); restitution off mesh faces and a
 // shared vertex; edge, vertex and ridge contacts against the Hertz force at

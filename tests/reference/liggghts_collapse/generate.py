@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
-"""Small fast column collapse in grainflow and in LIGGGHTS 3.8, from the same packings (issue 4, cross-check).
+"""Small fast column collapse in grainflow and in LIGGGHTS 3.8, from the same packings (the cross-check).
 
 Steps (each a sub-command; ``all`` runs them in order):
 
 ``packings``   build the packings with grainflow (random insertion + settling behind the closed gate, one per
-               seed: 1-5 for the first study, 6-9 added in session 4) and write each as a grainflow CSV under
+               seed: 1-5 for the first study, 6-9 added later) and write each as a grainflow CSV under
                tests/data/liggghts_collapse/packings/
 ``liggghts``   collapse each packing in LIGGGHTS (in.collapse.template, data file and gate STL written to the
                work folder), dumping particles at the output times
@@ -80,7 +80,7 @@ SKIN = 0.5 * R_P            # neighbour skin [m] (both codes)
 T_SETTLE = 0.3              # settling time of the packings [s]
 T_END = 0.5                 # collapse duration after the gate starts [s] (default; --t-end sets it, see set_t_end)
 REST_FRACTION = 1e-3        # "at rest": total KE of the mobile particles below this fraction of its peak [-]
-SEEDS = tuple(range(1, 10))  # the committed seeds: 1-5 the first study, 6-9 added in session 4
+SEEDS = tuple(range(1, 10))  # the committed seeds: 1-5 the first study, 6-9 added later with the same procedure
 N_COLUMN = int(round(0.6 * X0 * WIDTH * H0 / (math.pi / 6 * D_P**3)))  # phi = 0.6 of X0 W H0
 EARLY_END = 0.050           # fine output until this time [s]
 EARLY_EVERY = 0.001         # fine output interval [s]
@@ -1029,7 +1029,7 @@ def _ke_compare(g: np.ndarray, lg: np.ndarray) -> dict:
 
 
 def ke_statistics(ref: dict, seeds: list[str], key: str = "ke_translational") -> dict:
-    """The KE criterion of issue 4 on ``seeds`` (both directions), the Welch t of the difference of the means at
+    """The KE criterion of the cross-check on ``seeds`` (both directions), the Welch t of the difference of the means at
     every grid time, what two identical codes would give by chance, and an exact permutation test.
 
     * chance: for identical codes, mean_gf - mean_lig = sigma sqrt(2/n) Z and s_other = sigma sqrt(chi2_{n-1} /
