@@ -21,9 +21,8 @@ __all__ = ["__version__", "CaseError", "load_case", "check_case", "Simulation", 
 
 
 def __getattr__(name):
-    # The engine module is imported lazily so that `grainflow check` and the
-    # case schema work (and give clear errors) even before the engine is built.
-    if name in ("Simulation", "StaleViewError", "run", "Result"):
+    # The run machinery is imported on first use: `import grainflow` for the case layer alone stays light.
+    if name in ("Simulation", "StaleViewError", "run", "Result", "latest_checkpoint"):
         from grainflow import simulation
 
         return getattr(simulation, name)

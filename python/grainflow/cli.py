@@ -55,7 +55,7 @@ def _cmd_run(args) -> int:
         restart = True if args.restart == "latest" else args.restart
     case = args.case
     if args.smoke is not None:
-        from grainflow.prepare import smoke_case
+        from grainflow.simulation.prepare import smoke_case
 
         if args.end_time is not None:
             raise ValueError("run --smoke N sets the end time (N steps); give --smoke or --end-time, not both")
@@ -83,7 +83,7 @@ def _cmd_report(args) -> int:
         raise ValueError(f"usage: grainflow report [{'|'.join(_REPORT_KINDS)}] RUN_DIR (got {' '.join(args.words)!r})")
     run_dir = Path(words[0])
     if kind == "collapse":
-        from grainflow.collapse_report import write_collapse_report
+        from grainflow.report.collapse_report import write_collapse_report
 
         paths = write_collapse_report(run_dir)
     else:
@@ -135,7 +135,7 @@ def _cmd_validate(args) -> int:
     if args.study != "settling":
         raise ValueError(f"validate {args.study!r}: allowed studies: settling, fluidisation")
     if sum((args.quick, args.gate, args.legacy, args.full)) != 1:
-        raise ValueError("validate settling: give one of --quick (the issue's quick matrix: {0.5, 3} mm x "
+        raise ValueError("validate settling: give one of --quick (the quick matrix: {0.5, 3} mm x "
                          "V_cell/V_p {3, 30} x {centre, corner} x Schiller-Naumann, minutes), --gate (the gated "
                          "configuration: diffusion void fraction b = 2 d, correction off/on, Models A and B, "
                          "0.5-6 mm x V_cell/V_p 3-30, one- and two-way: 144 runs, a slow-tier job), --legacy (the "
@@ -195,7 +195,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--no-progress", action="store_true", help="no progress display")
     r.add_argument("--smoke", type=int, metavar="N", default=None,
                    help="short form for a quick check: N DEM steps of the run and of every settle step, at most "
-                        "--smoke-particles particles per insert group (grainflow.prepare.smoke_case)")
+                        "--smoke-particles particles per insert group (grainflow.simulation.prepare.smoke_case)")
     r.add_argument("--smoke-particles", type=int, metavar="P", default=200,
                    help="with --smoke: particles per random or lattice insert group at most (default 200)")
     r.set_defaults(func=_cmd_run)
@@ -227,7 +227,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "forms; Table 5.5 at 0.5, 1, 3 mm): settling_legacy.md sets each value beside the printed one")
     v.add_argument("--all-diameters", action="store_true", help="with --legacy: Table 5.5 at all eight diameters")
     v.add_argument("--full", action="store_true",
-                   help="settling: the issue's full matrix (slow tier; every drag law x 5 positions x smoothing "
+                   help="settling: the full matrix (slow tier; every drag law x 5 positions x smoothing "
                         "off/on x correction off/on x Models A/B x V_cell/V_p 3/15/30 x 8 diameters); "
                         "fluidisation: the full sweep (its default)")
     v.add_argument("--diameters", help="with --full: comma-separated diameters in mm (default all eight)")

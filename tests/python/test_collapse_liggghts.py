@@ -9,7 +9,7 @@ setup.t_end (1.3 s: run towards rest). The grainflow runs of the same packings a
 
 * default tier: the first EARLY_TEST_T = 3 ms of packing 1 rerun in grainflow and compared particle by
   particle, while both codes are still identical up to chaos amplifying round-off; the committed reference
-  is complete and self-consistent; the issue's criteria evaluated on the committed runs of both codes (the
+  is complete and self-consistent; the acceptance criteria evaluated on the committed runs of both codes (the
   verdicts that docs/collapse-liggghts.md states);
 * slow tier: grainflow's 9 collapses rerun to t_end and reduced with the same functions (generate.reduce_run,
   i.e. grainflow.analysis.collapse) as the LIGGGHTS frames, compared with the committed LIGGGHTS statistics.
@@ -82,7 +82,7 @@ SEEDS = tuple(str(k) for k in range(1, 9 + 1))  # 1-5 the first study, 6-9 added
 
 
 def test_reference_statistics_are_complete(ref):
-    # The committed reference holds the 9 seeds of both codes, each run to the same t_end >= 1 s (the issue asks for
+    # The committed reference holds the 9 seeds of both codes, each run to the same t_end >= 1 s (the cross-check asks for
     # the run-out at rest; the first study stopped at 0.5 s with the front still moving), each with a finite
     # run-out, angles and rest measure, so the comparisons below compare like with like.
     t_end = ref["setup"]["t_end"]
@@ -163,7 +163,7 @@ def _ke_failures(c: dict, grid) -> list[str]:
             for t, a, b, s, ok in zip(grid, c["ke_gf"], c["ke_lig"], c["ke_sig"], c["ke_ok"]) if not ok]
 
 
-# The committed runs of both codes, evaluated by the issue's criteria (no rerun: what the doc states). The KE
+# The committed runs of both codes, evaluated by the acceptance criteria (no rerun: what the doc states). The KE
 # verdict is "met" on these data (9 seeds; it was "not met" with seeds 1-5): a plain test, which fails if the
 # committed data leave 2 sigma_lig at any grid time.
 def test_committed_kinetic_energy_within_2_sigma(ref, committed):

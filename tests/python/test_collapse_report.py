@@ -21,7 +21,7 @@ sys.path.insert(0, str(ROOT / "python"))
 
 from grainflow.analysis.collapse_setup import gate_pieces  # noqa: E402
 from grainflow.case import check_case, read_particle_file  # noqa: E402
-from grainflow.collapse_report import write_collapse_report  # noqa: E402
+from grainflow.report.collapse_report import write_collapse_report  # noqa: E402
 
 SMALL = ROOT / "cases" / "collapse_fast_3mm_small" / "case.toml"
 

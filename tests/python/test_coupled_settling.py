@@ -2,7 +2,7 @@
 docs/settling.md §7 test 3, physical configuration with buoyancy).
 
 Reference: the isolated-sphere terminal velocity of the case's drag law (Di Felice) at α_f = 1 in fluid at rest,
-solved independently by grainflow.settling_ode (bisection on K_p(w) w = (ρ_p − ρ_f) V_p g; docs/settling.md §6 table H1:
+solved independently by grainflow.analysis.settling_ode (bisection on K_p(w) w = (ρ_p − ρ_f) V_p g; docs/settling.md §6 table H1:
 0.3079 m/s).
 
 Tolerance of the terminal velocity, 2 % (tighter than the reference study's 5 % target, which covers all IPs and void-fraction
@@ -25,7 +25,7 @@ import numpy as np
 import pytest
 
 from grainflow.case import load_case
-from grainflow.settling_ode import settle, terminal_velocity
+from grainflow.analysis.settling_ode import settle, terminal_velocity
 
 ROOT = Path(__file__).resolve().parents[2]
 CASE = ROOT / "cases" / "settling_3mm" / "case.toml"
@@ -94,11 +94,11 @@ def _distance_to_fraction(z0: float, r: np.ndarray, v_target: float) -> float:
 def test_acceleration_distance_matches_the_ode(trace):
     """Transient: the distance to reach 95 % of v_s matches the single-particle ODE within 5 %.
 
-    ODE: grainflow.settling_ode.settle, the same Di Felice law at α_f = 1 in fluid at rest, RK4, no Basset force.
+    ODE: grainflow.analysis.settling_ode.settle, the same Di Felice law at α_f = 1 in fluid at rest, RK4, no Basset force.
     The run has no virtual mass, so it is compared with the ODE at c_VM = 0 (the virtual-mass run is the next test); the ODE at c_VM = 0.5 (+20 % inertia for glass in water) is ≈ 20 %
     longer and must be clearly farther away. Each side uses its own terminal velocity (the run's plateau, which
     is 0.8 % below the isolated value), so the comparison is of the transient's shape; the 95 % crossing is
-    interpolated between interval ends (Δt_c = 5e-4 s, < 0.2 mm of fall at v_s). Tolerance 5 % (issue): the
+    interpolated between interval ends (Δt_c = 5e-4 s, < 0.2 mm of fall at v_s). Tolerance 5 % (the target): the
     self-induced disturbance and α_f ≈ 0.99 at the particle change the drag by ≈ 1–3 % along the path.
     """
     z0, r = trace

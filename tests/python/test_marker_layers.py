@@ -131,7 +131,7 @@ def test_mark_grows_the_even_layers_and_the_file_insert_keeps_the_tags(tmp_path)
     # The mass follows the volume (ρ = 2500 kg/m³): checked on the live particles of a fresh preparation.
     sim = Simulation(_write(tmp_path, "dia2", f"alternate_diameter_increase = {inc}"), out=tmp_path / "dia2")
     sim.engine.setup()
-    from grainflow.prepare import prepare
+    from grainflow.simulation.prepare import prepare
 
     prepare(sim, tmp_path / "dia2")
     r = np.asarray(sim.particles.radius)

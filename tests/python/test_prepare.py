@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from grainflow.analysis.packing import packing_summary, porosity_in_box, solid_volume_in_box
-from grainflow.insertion import random_positions
+from grainflow.simulation.insertion import random_positions
 from grainflow.simulation import run
 
 from conftest import CASES

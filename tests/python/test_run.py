@@ -80,7 +80,7 @@ def test_timeseries_is_written_in_the_python_csv_form(tmp_path):
     raw = (res.out / "timeseries.csv").read_bytes()
     with open(res.out / "timeseries.csv", newline="") as f:
         rows = list(csv.reader(f))
-    assert tuple(rows[0]) == grainflow.simulation._TS_COLUMNS == tuple(grainflow._engine.Simulation.timeseries_columns())
+    assert tuple(rows[0]) == tuple(grainflow._engine.Simulation.timeseries_columns())
     assert len(rows) == 1 + 3  # t = 0 and every output.csv_every (= output.every, 10 ms)
     buf = io.StringIO(newline="")
     w = csv.writer(buf)

@@ -1,4 +1,4 @@
-"""Single-sphere settling ODE (grainflow.settling_ode) against Stokes' analytic solution and the tables of
+"""Single-sphere settling ODE (grainflow.analysis.settling_ode) against Stokes' analytic solution and the tables of
 docs/settling.md §6 (terminal velocities) and §9.6 (acceleration phase)."""
 
 from __future__ import annotations
@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from grainflow import settling_ode as so
+from grainflow.analysis import settling_ode as so
 
 D_MM = (0.1, 0.5, 1, 2, 3, 4, 5, 6)
 
@@ -85,7 +85,7 @@ def test_sn_ode_acceleration_table(d_mm):
     """v_s to the printed digits. t and z (derived values of the reference study) to one unit of the last digit: ours
     are step-converged (test_step_convergence) and lie within half a unit except z at 1 mm (0.0051145 vs
     0.00512) and z(c_VM = 0.5) at 5 mm (0.052948 vs 0.0530), 1.05 half-units off, as if the reference study's crossing
-    was taken one ~1e-4 s step late; both are 0.1 % differences, 50× inside the issue's 5 % gate."""
+    was taken one ~1e-4 s step late; both are 0.1 % differences, 50× inside the 5 % gate."""
     v_s, t95, z95, z95_vm = SN_ODE[d_mm]
     r0 = so.settle("schiller_naumann", d_mm * 1e-3)
     r5 = so.settle("schiller_naumann", d_mm * 1e-3, c_vm=0.5)

@@ -1,6 +1,6 @@
 """Every shipped case (cases/*/case.toml) runs in its short form, on 1 rank and on 2 ranks.
 
-``grainflow run CASE --smoke 200`` (:func:`grainflow.prepare.smoke_case`) runs the case as shipped, every
+``grainflow run CASE --smoke 200`` (:func:`grainflow.simulation.prepare.smoke_case`) runs the case as shipped, every
 ``[[prepare]]`` step in its order, with two caps only: 200 DEM steps for the run and for every settle step,
 and at most 200 particles per random or lattice insert group. All sixteen runs take about 25 s on the 2-core
 development machine.
@@ -139,7 +139,7 @@ def test_shipped_case_has_a_readme(name):
 def test_smoke_case_changes_only_the_caps():
     """The short form is the case as shipped apart from its documented caps."""
     from grainflow import load_case
-    from grainflow.prepare import smoke_case
+    from grainflow.simulation.prepare import smoke_case
 
     capped = {("simulation", "end_time"), ("output", "every"), ("output", "csv_every")}
     for name in NAMES:
@@ -168,7 +168,7 @@ def test_smoke_case_changes_only_the_caps():
 def test_smoke_refuses_bad_caps(capsys):
     from grainflow import load_case
     from grainflow.cli import main
-    from grainflow.prepare import smoke_case
+    from grainflow.simulation.prepare import smoke_case
 
     case = ROOT / "cases" / "demo_collapse" / "case.toml"
     assert main(["run", str(case), "--smoke", "5", "--end-time", "0.1"]) == 2

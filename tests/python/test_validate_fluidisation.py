@@ -16,7 +16,7 @@ import math
 import pytest
 
 from grainflow.cli import main
-from grainflow.settling_ode import terminal_velocity
+from grainflow.analysis.settling_ode import terminal_velocity
 from grainflow.validate import fluidisation as F
 
 
@@ -135,7 +135,7 @@ def test_cli_bad_options(tmp_path, capsys, argv, words):
 @pytest.mark.slow
 def test_full_sweep_reports_sane_numbers(tmp_path):
     """The full sweep (2000 spheres, 8 velocities, Di Felice; 34 min wall on one niced core of the loaded machine):
-    the numbers the issue reports without a gate exist and are physically sane (ranges, not tolerances: U_mf
+    the numbers the study reports without a gate exist and are physically sane (ranges, not tolerances: U_mf
     within a factor 2 of Wen–Yu, the plateau within 10 % of the buoyant weight, n between the creeping-flow and
     Newton limits 2.3–5.1). Measured 2026-12-15: U_mf 38.8 mm/s, plateau 0.975 W/A, n 2.46 (docs/fluidisation.md)."""
     res = F.run_study(F.FULL, ("di_felice",), tmp_path, log=lambda s: None)

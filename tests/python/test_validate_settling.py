@@ -52,7 +52,7 @@ def test_gated_configuration_small_sphere(tmp_path):
     """The gate, fast version: 0.5 mm at V_cell/V_p = 30, diffusion void fraction (b = 2 d), Model A, buoyancy
     on, two-way, centre and corner (~4 s each). With the self-disturbance correction (Oseen form): within 2 % of
     the isolated Schiller–Naumann v_s and a position spread <= 1 % (gate at V_cell/V_p >= 15); without it the
-    mean |error| is at least 3x larger (the issue's requirement; measured 2026-12-15 in this 12 d quick box:
+    mean |error| is at least 3x larger (the benchmark's requirement; measured 2026-12-15 in this 12 d quick box:
     +2.25/+0.92 % off, -0.00/-0.09 % on; the earlier correction without the volume flow and the interpolation
     factor gave +0.47/-0.42 %). One-way (fluid at rest, correction on): within 0.5 % (only the own volume in α_f
     is removed; measured -0.00 %)."""
@@ -109,10 +109,10 @@ def test_quick_matrix(tmp_path):
 @pytest.mark.slow
 def test_gate_matrix(tmp_path):
     """The gate, targeted set (validate.settling.gate_matrix: d 0.5/1/3/6 mm x V_cell/V_p 3/15/30 x
-    centre/corner x Models A/B x correction off/on, two-way; one-way at the centre) in the issue's 30 x 30 x 70 d
+    centre/corner x Models A/B x correction off/on, two-way; one-way at the centre) in the benchmark's 30 x 30 x 70 d
     domain (hours on one core; 6 mm is Froude-similar to 3 mm).
 
-    Asserted, the issue's criteria (measured 2026-12-15, docs/models/forces/self_disturbance.md): one-way with the
+    Asserted, the acceptance criteria (measured 2026-12-15, docs/models/forces/self_disturbance.md): one-way with the
     correction within 0.5 % (measured 0.00 %); two-way with the correction within 2 % and a position spread <= 1 %
     at V_cell/V_p >= 15, within 5 % and spread <= 2 % at 3 (measured: every run within 0.15 %, spreads <= 0.09 %);
     the correction cuts the error at least 3x wherever the uncorrected error exceeds 0.2 % (measured 4.3-966x).

@@ -39,7 +39,7 @@ from pathlib import Path
 import numpy as np
 
 from grainflow.analysis.fluid_io import read_vtr
-from grainflow.settling_ode import drag_coefficient, terminal_velocity
+from grainflow.analysis.settling_ode import drag_coefficient, terminal_velocity
 from grainflow.validate.table import write_rows_csv
 
 __all__ = ["Column", "FluidisationRun", "QUICK", "FULL", "COLUMNS", "FLUIDISATION_DRAG_LAWS", "ergun_gradient",

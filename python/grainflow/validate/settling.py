@@ -5,7 +5,7 @@ benchmark exercises the same path as a user's case. Set-up per run (documented c
 
 * box: square, ``n`` cells of edge ``l = (V_cell/V_p · π/6)^{1/3} d`` per side with ``n`` the smallest even number
   giving a width >= ``width_d`` d (the axis x = y = 0 is a grid line), ``height_d`` d high (rounded up to whole
-  cells). The gate and the full matrix use the issue's 30 × 30 × 70 d domain (``BENCH_WIDTH_D``,
+  cells). The gate and the full matrix use the benchmark's 30 × 30 × 70 d domain (``BENCH_WIDTH_D``,
   ``BENCH_HEIGHT_D``; 0.1 mm: 150 d wide); the quick matrix a 12 × 12 × 65 d box. The closed box makes a return
   flow: the smeared sphere's volume flux v_s V_p/(√π b) and its wake's, over the cross-section A (measured at
   3 mm, V_cell/V_p = 3: 0.03 % of v_s at 30 d, so ≈ 0.2 % at 12 d), part of each run's error;
@@ -14,7 +14,7 @@ benchmark exercises the same path as a user's case. Set-up per run (documented c
   bottom margin is dropped);
 * positions: ``corner`` x = y = 0 (vertex line of four cells, the dissertation's "origin"), ``centre`` x = y = l/2
   (centre of the cell next to the axis), docs/settling.md §2; ``between25/50/75`` lie 25/50/75 % of the way from the corner
-  to the centre on the cell diagonal (the issue's "three between");
+  to the centre on the cell diagonal (the benchmark's "three between");
 * water, glass (spec Tables 5.2, 5.3), Δt_DEM = 1e-5 s with ``allow_large_dt`` (no contacts), 50 DEM steps per
   coupling interval, Model A with modified pressure, buoyancy on, walls no-slip, lid open (atmosphere, p = 0);
   interpolation trilinear (the engine default, written into the case);
@@ -22,7 +22,7 @@ benchmark exercises the same path as a user's case. Set-up per run (documented c
   ``legacy_no_buoyancy``; the engine warns), ``smoothing`` (l_smooth / d_p; 0 = off), ``width_d`` (box width / d).
 
 ``v_ref`` is the drag law's isolated-sphere terminal velocity (α_f = 1, fluid at rest) from
-:mod:`grainflow.settling_ode`, with buoyancy as the run has it (docs/settling.md §6 H1, or H2 for ``buoyancy = False``).
+:mod:`grainflow.analysis.settling_ode`, with buoyancy as the run has it (docs/settling.md §6 H1, or H2 for ``buoyancy = False``).
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from grainflow.settling_ode import settle, terminal_velocity
+from grainflow.analysis.settling_ode import settle, terminal_velocity
 from grainflow.validate.table import write_rows_csv
 
 __all__ = ["SettlingRun", "quick_matrix", "gate_matrix", "full_matrix", "run_one", "run_matrix", "plot_vs_d",
@@ -89,7 +89,7 @@ def gate_matrix(diameters=(0.5e-3, 1e-3, 3e-3, 6e-3), ratios=(3.0, 15.0, 30.0), 
                 height_d=BENCH_HEIGHT_D) -> list[SettlingRun]:
     """The targeted set of the gate: diffusion void fraction (b = 2 d), correction off/on, one- and
     two-way (one-way at the centre position only: the fluid stays at rest, the position enters through α_f),
-    in the issue's 30 × 30 × 70 d domain."""
+    in the benchmark's 30 × 30 × 70 d domain."""
     runs = []
     for d in diameters:
         for r in ratios:
@@ -113,7 +113,7 @@ def full_matrix(diameters=ALL_DIAMETERS, ratios=(3.0, 15.0, 30.0), positions=tup
                 void_fraction="diffusion") -> list[SettlingRun]:
     """The issue's full matrix (slow tier): d × V_cell/V_p × 5 positions × smoothing off/on (l = 3 d) × correction
     off/on × Models A/B × each drag law; two-way, buoyancy on, the gated void fraction (diffusion, b = 2 d).
-    The issue's 30 × 30 × 70 d domain; 0.1 mm gets a 150 d wide box (the issue: its far field is resolved).
+    The benchmark's 30 × 30 × 70 d domain; 0.1 mm gets a 150 d wide box (its far field is resolved).
     Default: 8 × 3 × 5 × 2 × 2 × 2 × 8 = 7680 runs (days on one core); pass subsets."""
     return [SettlingRun(d, r, p, drag, m, void_fraction, corr, True, True, sm,
                         150.0 if d < 0.3e-3 else BENCH_WIDTH_D, BENCH_HEIGHT_D)

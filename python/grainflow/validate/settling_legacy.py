@@ -29,7 +29,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from grainflow.settling_ode import terminal_velocity
+from grainflow.analysis.settling_ode import terminal_velocity
 from grainflow.validate.settling import RHO_P, G, SettlingRun
 
 __all__ = ["TABLE_5_4", "TABLE_5_5", "LEGACY_DRAGS", "legacy_matrix", "legacy_table", "legacy_trends",

@@ -1,6 +1,6 @@
 // Python names of the coupling layer (grainflow._engine): the drag laws for
 // one particle (STYLE.md §1.2), so that Python evaluates exactly the kernel the
-// coupler runs (grainflow.settling_ode mirrors them independently), and the
+// coupler runs (grainflow.analysis.settling_ode mirrors them independently), and the
 // registries of drag laws, void-fraction models and forces.
 #include <nanobind/nanobind.h>
 #include <nanobind/stl/string.h>

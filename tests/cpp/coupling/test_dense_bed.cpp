@@ -7,7 +7,7 @@
 // Fluid: inlet U (superficial) at z = 12 mm, outlet p = 0 at the top (≈ 108 mm); cells 15 × 15 × 6 mm
 // (V_cell/V_p = 96). Reference: Ergun (1952), −dp/dz = 150 (1−n)² μ U/(n³ d²) + 1.75 (1−n) ρ U²/(n³ d) (spec
 // drag.md §5.4), n the mean α_f of the measuring layers (cells ≥ d + h/2 (+ 2 b) inside either bed face), −dp/dz the
-// least-squares slope of the laterally averaged pressure there. Tolerance 2 % (docs/theory/README.md §0.4 item 7; the issue asks
+// least-squares slope of the laterally averaged pressure there. Tolerance 2 % (docs/theory/README.md §0.4 item 7; the targets
 // 5 %): the law is evaluated per particle with its own interpolated α_f, so the bed's vertical porosity
 // layering (0.44–0.48 per 6 mm layer) and interpolation shift the mean drag by < 1 % (measured −0.6 to −0.8 %).
 // Finer lateral cells resolve the porosity scatter between cell columns, the flow takes the more open ones and

@@ -199,7 +199,7 @@ void expect_same_trace(const Trace& m, const Trace& r, double tol) {
 // Resting (dropped from a small gap, settles under gravity with e = 0.5):
 // the face contacts of the mesh use the same arithmetic as the rectangle
 // (corner-relative signed distance, same unit normal), so the histories are
-// expected bitwise equal; 1e-14 is the issue's bound.
+// expected bitwise equal; 1e-14 is the target bound.
 TEST(DemMesh, RestingOnSquareMatchesRectangle) {
   const double L = 20 * kR;
   for (const Vec3 x0 : {Vec3{0.7 * L, 0.3 * L, kR + 1e-7}, Vec3{0.5 * L, 0.5 * L, kR + 1e-7}}) {  // face, diagonal
@@ -236,7 +236,7 @@ TEST(DemMesh, RollingAcrossDiagonalKeepsHistory) {
 // Rolling over a 20 × 20 × 2 triangle mesh: crosses many edges and shared
 // vertices and several list rebuilds (binned candidates refreshed); the
 // vertices have z = 0 exactly, so the face distance is the rectangle's to
-// the bit. Issue bound 1e-12.
+// the bit. Target bound 1e-12.
 TEST(DemMesh, RollingOverFineMeshMatchesRectangle) {
   const double L = 20 * kR;
   const double E_eff = kE / (2.0 * (1.0 - kNu * kNu));

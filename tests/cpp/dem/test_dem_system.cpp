@@ -34,7 +34,7 @@ double mechanical_energy(const DemSolver& s, double box) {
 // Frictionless, e = 1 (β_e = 0: no dashpot), no gravity: 8 spheres in a
 // closed box of planes. Velocity Verlet is symplectic, so the energy error
 // stays bounded, of order (Δt/t_c)² of the contact energy, and does not drift;
-// 1e-4 over 1e5 steps is the bound (≈ 180 steps per contact here).
+// 1e-4 over 1e5 steps is the target bound (≈ 180 steps per contact here).
 TEST(DemSystem, FrictionlessElasticSystemConservesEnergy) {
   parallel::Decomposition decomp;
   parallel::Comm comm;

@@ -106,7 +106,7 @@ TEST(DemTangential, InclineStartsSlidingAtTanThetaEqualsMu) {
 // reached the cap, which takes an angle M_r / (k_t r²) ≈ 1e-5 rad):
 //   m dv/dt = F_t,   I dω/dt = −c F_t − M_r,   v = c ω (no slip, c = r − δ/2)
 //   ⇒ dv/dt = −M_r c / (I + m c²),  stop distance s = v0² / (2 |dv/dt|).
-// Tolerance 2 % (issue); the EPSD2 loading phase shifts s by ~1e-6 relative.
+// Tolerance 2 % (the target); the EPSD2 loading phase shifts s by ~1e-6 relative.
 double rolling_stop(RollingModel model, double mu_r, double v0, double& predicted) {
   const double g = 9.81;
   parallel::Decomposition decomp;

@@ -4,7 +4,7 @@
 // pairs cross both the cut and the periodic boundary through ghosts. The
 // only difference between the runs is the order of floating-point sums
 // (particle order after sorting, ghost images), so they agree to round-off
-// amplified over 1000 steps; the issue asks for 1e-12 (relative to the
+// amplified over 1000 steps; the target is 1e-12 (relative to the
 // packing's length and speed scales).
 #include <gtest/gtest.h>
 

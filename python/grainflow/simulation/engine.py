@@ -1,29 +1,21 @@
-"""The Python face of a run: :class:`Simulation` (step by step, numpy views of
-engine memory) and :func:`run` (a whole case with output, CSV time series,
-checkpoints, progress and the last good state of an unstable run).
+"""The engine's face in Python: :class:`Simulation` (a run on this rank, built from the resolved case by the
+engine itself, advanced step by step, with numpy views of engine memory) and :func:`wall_motion`.
 
-The time loop is the engine's (``sim::run``: the schedule, the time series,
-the checkpoints); :func:`run` validates, builds, prepares, hands the schedule
-over and receives callbacks at the output intervals.
+A whole run with output is :func:`grainflow.simulation.runner.run`.
 """
 
 from __future__ import annotations
 
-import json
 import math
-import os
-import time as _time
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from grainflow.case import Case, CaseError, load_case
 from grainflow.case.errors import Problem
-from grainflow.insertion import FLAG_FROZEN, FLAG_NO_CONTACTS, place_group
-from grainflow.progress import Progress
+from grainflow.simulation.insertion import FLAG_FROZEN, FLAG_NO_CONTACTS, place_group
 
-__all__ = ["Simulation", "StaleViewError", "ParticleArray", "Result", "run", "wall_motion"]
+__all__ = ["Simulation", "StaleViewError", "ParticleArray", "Particles", "wall_motion"]
 
 
 def _engine():
@@ -400,125 +392,3 @@ class Simulation:
 
     def read_checkpoint(self, base: str | Path) -> None:
         self._engine_sim.read_checkpoint(str(base))
-
-
-@dataclass
-class Result:
-    """What :func:`run` produced."""
-
-    out: Path
-    time: float
-    steps: int
-    wall_time: float  # [s]
-    files: dict = field(default_factory=dict)
-
-    def timeseries(self) -> dict[str, np.ndarray]:
-        """The CSV time series as columns (:func:`grainflow.report.read_timeseries`)."""
-        from grainflow.report import read_timeseries
-
-        return read_timeseries(self.files["timeseries"])
-
-
-_TS_COLUMNS = ("time", "step", "n_particles", "ke_translational", "ke_rotational", "contacts", "max_overlap_ratio")
-"""Columns of ``timeseries.csv`` (the engine writes it: ``sim::timeseries_columns``)."""
-
-
-def _checkpoint_base(out: Path, step: int) -> Path:
-    """``out/checkpoints/checkpoint_<step, 12 digits>``, as the engine's run loop names them."""
-    return Path(_engine().Simulation.checkpoint_base(str(out), int(step)))
-
-
-def latest_checkpoint(out: str | Path) -> Path | None:
-    """The newest complete checkpoint base in ``out/checkpoints`` (its index file exists)."""
-    d = Path(out) / "checkpoints"
-    idx = sorted(d.glob("checkpoint_*.gfc")) if d.is_dir() else []
-    idx = [p for p in idx if ".rank" not in p.name]
-    return idx[-1].with_suffix("") if idx else None
-
-
-def run(case: Case | str | Path, *, out: str | Path | None = None, restart: str | Path | bool | None = None,
-        progress: bool | None = None, end_time: float | None = None, callback=None) -> Result:
-    """Run a case to its end time with the output it asks for.
-
-    Parameters
-    ----------
-    case : Case or str or Path
-        The case (or its file).
-    out : str or Path, optional (default is ``output.dir`` of the case)
-        Output folder: ``particles.pvd`` (+ ``.pvtu``/``.vtu`` pieces), ``timeseries.csv``,
-        ``checkpoints/``, ``case.resolved.toml``, ``run.json``.
-    restart : str, Path or True, optional
-        Continue from this checkpoint base (True: the newest in ``out/checkpoints``).
-        The continuation is bit-for-bit the same as the straight run.
-    progress : bool, optional (default is ``simulation.progress``)
-        Show the progress display (rank 0 only).
-    end_time : float, s, optional (default is ``simulation.end_time``)
-        Stop earlier or later than the case says (tests, short previews).
-    callback : callable, optional
-        Called as ``callback(sim)`` with the :class:`Simulation` at every output
-        interval (``output.every``), after the output is written, on every rank.
-        It may read ``sim.particles`` and ``sim.diagnostics()``; returning
-        ``False`` stops the run there (a final checkpoint is still written).
-
-    Returns
-    -------
-    Result
-    """
-    if not isinstance(case, Case):
-        case = load_case(case)
-    sim = Simulation(case, out=out)
-    out = sim.out
-    root = sim.rank == 0
-    if root:
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "case.resolved.toml").write_text(case.to_toml())
-    t_end = float(end_time if end_time is not None else case["simulation"]["end_time"])
-    o = case["output"]
-    dt = sim.dt
-    if restart:
-        base = latest_checkpoint(out) if restart is True else Path(restart)
-        if base is None:
-            raise FileNotFoundError(f"no checkpoint found in {out / 'checkpoints'} to restart from")
-        sim.read_checkpoint(base)
-    else:
-        sim.engine.setup()
-    prepared = bool(not restart and case["prepare"])
-    if prepared:
-        from grainflow.prepare import prepare
-
-        say = (lambda m: print(f"[grainflow] {m}", flush=True)) if root else None
-        prepare(sim, out, log=say)
-    show = case["simulation"]["progress"] if progress is None else progress
-    bar = Progress(sim.time, t_end, enabled=bool(show) and root)
-    wall0 = _time.perf_counter()
-    n_particles = max(sim.engine.n_global, 1)
-    step0 = sim.step
-    # The time loop is the engine's (sim::run): it writes the output, the time series and the checkpoints and
-    # calls back here at each output (the user's callback may stop the run) and after each chunk (progress).
-    # A prepared packing is checkpointed at t = 0: `--restart` continues from it, and a variant of the case
-    # (other materials) can start from the same packing.
-    on_output = (lambda: callback(sim) is not False) if callback is not None else None
-    fluid_out = bool(o.get("fluid") and case["cfd"].get("enabled"))
-    r = sim.engine.run(str(out), t_end, float(o["every"]), float(o["csv_every"]),
-                       float(o["checkpoint_every"]) if o["checkpoint_every"] > 0 else 0.0,
-                       particles=bool(o["particles"]), fluid=fluid_out, restart=bool(restart),
-                       checkpoint_at_start=prepared, on_output=on_output,
-                       on_progress=lambda: bar.update(sim.time, (sim.step - step0) * n_particles))
-    bar.close()
-    ts_path = Path(r["timeseries"])
-    final = Path(r["checkpoint"])
-    wall = _time.perf_counter() - wall0
-    n_global = sim.engine.n_global  # collective: every rank calls it
-    files = {"timeseries": ts_path, "particles": out / "particles.pvd", "checkpoint": final,
-             "case": out / "case.resolved.toml"}
-    if fluid_out:
-        files["fluid"] = out / "fluid.pvd"
-    if root:
-        info = {"case": str(case.source), "time": sim.time, "steps": sim.step, "wall_time_s": wall,
-                "ranks": sim.nranks, "particles": n_global, "dt": dt, "rebalances": sim.engine.rebalance_count,
-                "rayleigh_time": sim.engine.rayleigh_time, "hertz_time": sim.engine.hertz_time,
-                "dt_over_bound": dt / (0.2 * min(sim.engine.rayleigh_time, sim.engine.hertz_time))
-                if sim.engine.rayleigh_time > 0 else None,
-                "models": sim.models, "warnings": case.warnings, "files": {k: str(v) for k, v in files.items()}}
-        (out / "run.json").write_text(json.dumps(info, indent=2))
-    return Result(out, sim.time, sim.step, wall, files)

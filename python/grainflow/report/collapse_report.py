@@ -275,7 +275,7 @@ def write_collapse_report(run_dir, *, case=None, measured: str = "3mm_fast", tim
           f"start; KE peak {fin['ke_peak']:.3g} J at {fin['ke_peak_tc']:.3g} t_c; contacts at the end / at the gate "
           f"start = {fin['contact_ratio']:.3g}, lowest {fin['contact_ratio_min']:.3g}.", ""]
     pk_path = run_dir / "packing.json"
-    if pk_path.exists():  # written by the [[prepare]] steps (grainflow.prepare)
+    if pk_path.exists():  # written by the [[prepare]] steps (grainflow.simulation.prepare)
         pk = json.loads(pk_path.read_text())
         spec_n = "0.395–0.404 (slow, Table 6.4)" if geo.kind == "slow" else "0.382–0.402 (fast, Table 6.10)"
         nc = pk.get("n_core")

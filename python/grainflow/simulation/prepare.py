@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from grainflow.analysis.packing import packing_summary
-from grainflow.insertion import FLAG_FROZEN
+from grainflow.simulation.insertion import FLAG_FROZEN
 
 __all__ = ["PreparationError", "prepare", "smoke_case", "write_packing_csv"]
 
