@@ -6,6 +6,7 @@
 # runs them interleaved, BEFORE then AFTER, N rounds (default 3) on one thread, so that the load of a shared
 # machine falls on both alike. Prints every run, the medians and, as its last line,
 #   compare: dem <after/before rate>, coupling <before/after time>, fluid <before/after time> (>1 = AFTER faster)
+# as the medians over the rounds of each round's ratio (a round runs BEFORE then AFTER back to back).
 # The cases are those of `bench/run dem` (EPSD2, the 3 mm packing, 1000 + 5000 steps), `bench/run coupling`
 # (the 18,500-sphere bed) and `bench/run fluid` (46³ cavity, 20 steps), each at a reduced length by default
 # (--full for the bench/run lengths). Timings never decide a test; this is a tool for the before/after figures in
@@ -55,15 +56,14 @@ if [[ $full -eq 1 ]]; then dem_args=(--warmup 1000 --steps 5000); cpl_args=(); f
 else dem_args=(--warmup 200 --steps 1500); cpl_args=(--warmup 1 --intervals 3 --smoothing-intervals 1); fl_args=(32 10); fi
 
 figure() {  # figure KIND OUTPUT -> the run's figure (the same patterns bench/run reads)
-  python3 - "$1" <<< "$2" <<'PY'
-import re, sys
-kind, t = sys.argv[1], sys.stdin.read()
-pat = {"dem": r"([0-9][0-9.eE+-]*)\s*particle-steps/s",
+  GF_KIND="$1" GF_OUT="$2" python3 -c '
+import os, re
+kind, t = os.environ["GF_KIND"], os.environ["GF_OUT"]
+pat = {"dem": r"particle-steps/cpu-s\s*[:=]\s*([0-9][0-9.eE+-]*)",
        "coupling": r"^coupling: ([0-9.eE+-]+) us/particle/interval",
        "fluid": r"\bcpu_per_step_s\s*[=:]?\s*([0-9.eE+-]+)"}[kind]
 m = re.findall(pat, t, re.M)
-print(m[-1] if kind != "dem" else (m[0] if m else ""), end="")
-PY
+print(m[-1] if m else "", end="")'
 }
 run_one() {  # run_one KIND TREE
   local b="$work/build-$2"
@@ -94,7 +94,11 @@ python3 - "${vals[dem.before]}" "${vals[dem.after]}" "${vals[coupling.before]}" 
 import statistics as st, sys
 v = [list(map(float, a.split())) for a in sys.argv[1:]]
 m = [st.median(x) for x in v]
-print(f"medians: dem {m[0]:.4g} -> {m[1]:.4g} particle-steps/s; coupling {m[2]:.4g} -> {m[3]:.4g} us/particle/interval; "
+print(f"medians: dem {m[0]:.4g} -> {m[1]:.4g} particle-steps/cpu-s; coupling {m[2]:.4g} -> {m[3]:.4g} us/particle/interval; "
       f"fluid {m[4]:.4g} -> {m[5]:.4g} cpu-s/step")
-print(f"compare: dem {m[1] / m[0]:.3f}, coupling {m[2] / m[3]:.3f}, fluid {m[4] / m[5]:.3f} (>1 = after faster)")
+# Paired ratios (each round's AFTER against the BEFORE run just before it) cancel the machine's slow drift.
+p = [st.median(a / b for a, b in zip(v[1], v[0])), st.median(b / a for a, b in zip(v[3], v[2])),
+     st.median(b / a for a, b in zip(v[5], v[4]))]
+print(f"ratio of the medians: dem {m[1] / m[0]:.3f}, coupling {m[2] / m[3]:.3f}, fluid {m[4] / m[5]:.3f}")
+print(f"compare: dem {p[0]:.3f}, coupling {p[1]:.3f}, fluid {p[2]:.3f} (median of paired rounds; >1 = after faster)")
 EOF
