@@ -6,7 +6,7 @@ t⁺ = (t − t₀)/t_c with the fitted phases), ``energy.png`` (translational a
 energy), ``contacts.png`` (contact counts from positions) and ``collapse.md`` (summary table,
 scaling laws, the analysis choices and their sensitivity).
 
-The measured values below are typed from spec/validation-data.md with the table they come from.
+The measured values below are typed from Plenker (2020), each with the table it comes from.
 Nothing in grainflow is tuned to them; the report states the differences as they are.
 """
 
@@ -243,7 +243,7 @@ def write_collapse_report(run_dir, *, case=None, measured: str = "3mm_fast", tim
           f"- t_c = √(H₀/g) = {t_c:.4g} s with the nominal H₀ = a X₀ = {geo.h0_nominal * 100:.3g} cm (a = {ASPECT_RATIO}); "
           f"settled column at the gate start: {an.h0_measured * 100:.3g} cm above the layer",
           f"- top of the fixed layer z_L = {an.z_L * 1e3:.3g} mm; heights below are above the floor unless stated",
-          f"- compared with: `{key}` (tests and the dissertation's DEM, spec/validation-data.md)", "",
+          f"- compared with: `{key}` (tests and the dissertation's DEM, Plenker 2020)", "",
           ]
     gx0, gl = MEASURED_GEOMETRY[key]
     if abs(geo.x0 - gx0) > 1e-6 or abs(geo.length - gl) > 1e-6:
