@@ -15,7 +15,7 @@ import math
 import pytest
 
 from grainflow.analysis.settling_ode import terminal_velocity
-from grainflow.validate.settling import RHO_P, G, SettlingRun, run_matrix, run_one
+from grainflow.validate.settling import RHO_P, G, SettlingRun, run_matrix
 from grainflow.validate.settling_legacy import (LEGACY_DRAGS, TABLE_5_4, TABLE_5_5, legacy_matrix, legacy_table,
                                                 legacy_trends)
 
