@@ -7,6 +7,7 @@ newest checkpoint of an output folder for ``--restart``.
 from __future__ import annotations
 
 import json
+import sys
 import time as _time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,7 +18,7 @@ from grainflow.case import Case, load_case
 from grainflow.simulation.engine import Simulation, _engine
 from grainflow.simulation.progress import Progress
 
-__all__ = ["Result", "run", "latest_checkpoint"]
+__all__ = ["Result", "run", "latest_checkpoint", "checkpoints"]
 
 
 @dataclass
@@ -42,12 +43,48 @@ def _checkpoint_base(out: Path, step: int) -> Path:
     return Path(_engine().Simulation.checkpoint_base(str(out), int(step)))
 
 
-def latest_checkpoint(out: str | Path) -> Path | None:
-    """The newest complete checkpoint base in ``out/checkpoints`` (its index file exists)."""
+def checkpoints(out: str | Path) -> list[Path]:
+    """The checkpoint bases in ``out/checkpoints`` whose index file exists, oldest first (the names hold the
+    step with 12 digits, so the name order is the step order)."""
     d = Path(out) / "checkpoints"
     idx = sorted(d.glob("checkpoint_*.gfc")) if d.is_dir() else []
-    idx = [p for p in idx if ".rank" not in p.name]
-    return idx[-1].with_suffix("") if idx else None
+    return [p.with_suffix("") for p in idx if ".rank" not in p.name]
+
+
+def latest_checkpoint(out: str | Path) -> Path | None:
+    """The newest complete checkpoint base in ``out/checkpoints`` (its index file exists)."""
+    bases = checkpoints(out)
+    return bases[-1] if bases else None
+
+
+def _read_newest_good(case: Case, sim: Simulation, out: Path) -> tuple[Simulation, list[str]]:
+    """Read the newest checkpoint of ``out`` that verifies, newest to oldest.
+
+    A damaged checkpoint (truncated, a changed byte: the engine refuses it on its checksums) is skipped with a
+    warning naming it, and the warning of the one used names the skipped ones too. A refused read may already
+    have changed the simulation (the decomposition is taken over before the DEM state is read), so every
+    further try starts from a newly built :class:`Simulation`. The read is collective: every rank skips the
+    same checkpoints. When none reads, the error of the newest one is raised.
+    """
+    bases = checkpoints(out)
+    if not bases:
+        raise FileNotFoundError(f"no checkpoint found in {out / 'checkpoints'} to restart from")
+    skipped: list[tuple[Path, str]] = []
+    for base in reversed(bases):
+        if skipped:
+            sim = Simulation(case, out=out)
+        try:
+            sim.read_checkpoint(base)
+        except RuntimeError as e:
+            skipped.append((base, str(e)))
+            continue
+        warnings = [f"checkpoint {b} is damaged and was skipped: {why}" for b, why in skipped]
+        if skipped:
+            names = ", ".join(str(b) for b, _ in skipped)
+            warnings.append(f"restarted from {base}, the newest checkpoint that verifies "
+                            f"(skipped as damaged: {names})")
+        return sim, warnings
+    raise RuntimeError(f"no checkpoint in {out / 'checkpoints'} verifies; the newest: {skipped[0][1]}")
 
 
 def run(case: Case | str | Path, *, out: str | Path | None = None, restart: str | Path | bool | None = None,
@@ -62,8 +99,9 @@ def run(case: Case | str | Path, *, out: str | Path | None = None, restart: str 
         Output folder: ``particles.pvd`` (+ ``.pvtu``/``.vtu`` pieces), ``timeseries.csv``,
         ``checkpoints/``, ``case.resolved.toml``, ``run.json``.
     restart : str, Path or True, optional
-        Continue from this checkpoint base (True: the newest in ``out/checkpoints``).
-        The continuation is bit-for-bit the same as the straight run.
+        Continue from this checkpoint base (True: the newest in ``out/checkpoints`` that verifies; damaged
+        newer ones are skipped with a warning on stderr and in ``run.json``). A named base that does not
+        verify stops the run. The continuation is bit-for-bit the same as the straight run.
     progress : bool, optional (default is ``simulation.progress``)
         Show the progress display (rank 0 only).
     end_time : float, s, optional (default is ``simulation.end_time``)
@@ -89,11 +127,14 @@ def run(case: Case | str | Path, *, out: str | Path | None = None, restart: str 
     t_end = float(end_time if end_time is not None else case["simulation"]["end_time"])
     o = case["output"]
     dt = sim.dt
-    if restart:
-        base = latest_checkpoint(out) if restart is True else Path(restart)
-        if base is None:
-            raise FileNotFoundError(f"no checkpoint found in {out / 'checkpoints'} to restart from")
-        sim.read_checkpoint(base)
+    restart_warnings: list[str] = []
+    if restart is True:
+        sim, restart_warnings = _read_newest_good(case, sim, out)
+        if root:
+            for w in restart_warnings:
+                print(f"grainflow: warning: {w}", file=sys.stderr, flush=True)
+    elif restart:
+        sim.read_checkpoint(Path(restart))
     else:
         sim.engine.setup()
     prepared = bool(not restart and case["prepare"])
@@ -133,6 +174,6 @@ def run(case: Case | str | Path, *, out: str | Path | None = None, restart: str 
                 "rayleigh_time": sim.engine.rayleigh_time, "hertz_time": sim.engine.hertz_time,
                 "dt_over_bound": dt / (0.2 * min(sim.engine.rayleigh_time, sim.engine.hertz_time))
                 if sim.engine.rayleigh_time > 0 else None,
-                "models": sim.models, "warnings": case.warnings, "files": {k: str(v) for k, v in files.items()}}
+                "models": sim.models, "warnings": case.warnings + restart_warnings, "files": {k: str(v) for k, v in files.items()}}
         (out / "run.json").write_text(json.dumps(info, indent=2))
     return Result(out, sim.time, sim.step, wall, files)
