@@ -291,7 +291,7 @@ def soak_case(name: str, kills: int, ranks: int, seed: int, work: Path, end_time
         if diff:
             failures.append(f"final state differs from the straight run in {diff} "
                             f"(t = {float(a['time'])} vs {float(b['time'])})")
-    return {"case": name, "ranks": ranks, "kills": len(events), "kills_during_checkpoint_write": during_write,
+    return {"case": name, "ranks": ranks, "kills": len(events), "tmp_left_at_end": len(_tmp_files(soaked)), "kills_during_checkpoint_write": during_write,
             "damaged_checkpoints_seen": sum(len(e["damaged"]) for e in events), "bitwise_equal": equal,
             "straight_wall_s": round(wall_straight, 2), "soak_wall_s": round(wall_soak, 2),
             "failures": failures, "ok": not failures, "events": events}
@@ -325,7 +325,8 @@ def main(argv: list[str] | None = None) -> int:
                         log=lambda m: print(m, flush=True))
         results.append(res)
         print(f"soak {name}: {res['kills']} kills ({res['kills_during_checkpoint_write']} during a checkpoint "
-              f"write), damaged checkpoints seen {res['damaged_checkpoints_seen']}, bitwise equal "
+              f"write), damaged checkpoints seen {res['damaged_checkpoints_seen']}, temporary files left at the end "
+              f"{res['tmp_left_at_end']}, bitwise equal "
               f"{res['bitwise_equal']}, straight {res['straight_wall_s']} s, soak {res['soak_wall_s']} s"
               + ("" if res["ok"] else "\n  FAILED: " + "\n  ".join(res["failures"])), flush=True)
     total = time.perf_counter() - t0
