@@ -167,9 +167,6 @@ def test_read_only_folder_on_two_ranks_stops_every_rank(tmp_path, mounts):
     assert p.returncode == 3 and "Read-only file system" in err, err
 
 
-@pytest.mark.xfail(strict=True, reason="after --restart the first particle output takes the index of the output "
-                                       "written at the checkpoint's step: that file is overwritten and every later "
-                                       "index is one lower than in a straight run")
 def test_restart_continues_the_output_series(tmp_path, straight):
     case, ref = straight
     r = run_cli(["run", str(case), "--out", str(tmp_path / "out"), "--end-time", "0.015", "--no-progress"])

@@ -75,7 +75,9 @@ RunResult run(Simulation& sim, const RunSchedule& s, const RunHooks& hooks) {
     const std::vector<double> row = timeseries_row(sim);
     if (csv) csv->row(row);
   };
-  int vtk_index = static_cast<int>(sim.step() / n_vtk);
+  // Output k is written at step k * n_vtk. A restart continues after its checkpoint's step, whose output
+  // (if any) the run before wrote, so it starts at the index of the next multiple of n_vtk.
+  int vtk_index = static_cast<int>(sim.step() / n_vtk) + (s.restart ? 1 : 0);
   auto write_output = [&] {
     if (s.particles) sim.write_particles(s.out_dir, "particles", vtk_index);
     if (s.fluid) sim.write_fluid(s.out_dir, "fluid", vtk_index);
