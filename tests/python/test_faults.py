@@ -61,16 +61,15 @@ def test_dem_fault_stops_naming_particle_and_step(tmp_path, field, value):
     msg = _stop(sim, 2000)
     assert f"particle {pid} " in msg, msg
     m = re.search(r"at step (\d+)", msg)
-    assert m and 1000 < int(m.group(1)) <= 1100, msg  # found within one health-check interval (100 steps)
+    # A fault put in between two advance() calls is found as the next one starts (step 1000); one that grows
+    # inside the engine, within one health-check interval (100 steps).
+    assert m and 1000 <= int(m.group(1)) <= 1100, msg
     assert "last_good" in msg
     back = _last_good(PILE, tmp_path)
     assert back.step <= 1000  # not after the fault: here the start of the chunk in which it showed
     assert len(back.particles) == 120
 
 
-@pytest.mark.xfail(strict=True, reason="an infinite velocity gives an infinite position at once, which the neighbour "
-                                       "list rebuild meets first (Decomposition::wrap): its message names neither the "
-                                       "particle nor the step")
 def test_dem_infinite_velocity_stop_names_particle_and_step(tmp_path):
     sim, pid = _poisoned(PILE, tmp_path, "v", np.inf, 1000)
     msg = _stop(sim, 200)
@@ -87,8 +86,6 @@ def test_dem_fault_message_names_the_field(tmp_path, field, word):
     assert word in msg and not any(re.search(rf"\b{o}\b", msg.replace(word, "")) for o in others), msg
 
 
-@pytest.mark.xfail(strict=True, reason="a state damaged between two advance() calls is saved as the last good one: "
-                                       "the snapshot is taken before the health check")
 def test_last_good_state_is_finite_after_injected_nan(tmp_path):
     sim, _ = _poisoned(PILE, tmp_path, "v", np.nan, 1000)
     _stop(sim, 200)
@@ -121,14 +118,13 @@ def test_physical_blow_up_saves_a_finite_last_good_state(tmp_path):
 def test_coupled_nan_particle_stops_and_saves(tmp_path):
     sim, pid = _poisoned(SETTLING, tmp_path, "v", np.nan, 100)
     msg = _stop(sim, 500)
-    assert re.search(r"between step 100 and 1[05]0", msg), msg  # within the next coupling interval
+    # found as the next advance() starts, at the latest within the next coupling interval
+    assert re.search(r"before step 100 \(|between step 100 and 1[05]0", msg), msg
     assert "non-finite" in msg and "last_good" in msg
     back = _last_good(SETTLING, tmp_path)
     assert back.step <= 100
 
 
-@pytest.mark.xfail(strict=True, reason="in a coupled run the NaN is met first by the coupler's Decomposition::wrap, "
-                                       "whose message names neither the particle nor the step")
 def test_coupled_nan_particle_message_names_the_particle(tmp_path):
     sim, pid = _poisoned(SETTLING, tmp_path, "v", np.nan, 100)
     msg = _stop(sim, 500)

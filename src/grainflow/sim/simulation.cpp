@@ -68,6 +68,7 @@ std::int64_t Simulation::insert(const InsertBatch& b, const std::string& key) {
   const core::Vec3 lo = decomp_->grid().lo(), hi = decomp_->grid().hi();
   // Before setup() the particles go straight into the store; after it through
   // DemSolver::change_particles (histories kept, lists rebuilt).
+  last_good_snapshot_.clear();
   dem::DemSolver::ParticleChange change;
   dem::ParticleStore& p = set_up_ ? change.added : dem_->particles();
   std::int64_t added = 0;
@@ -102,6 +103,7 @@ void Simulation::change_particles(const std::vector<int>& types, const std::vect
                                   const std::vector<char>& remove, const std::vector<double>& radii,
                                   const std::vector<std::int32_t>& tags) {
   if (set_up_ && fluid_) throw core::Error("Simulation::change_particles in a coupled run is not supported yet");
+  last_good_snapshot_.clear();
   dem::DemSolver::ParticleChange change;
   change.types = types;
   change.flags = flags;
@@ -112,6 +114,7 @@ void Simulation::change_particles(const std::vector<int>& types, const std::vect
 }
 
 void Simulation::reset_clock() {
+  last_good_snapshot_.clear();
   if (fluid_) throw core::Error("Simulation::reset_clock in a coupled run is not supported");
   dem_->reset_clock();
 }
@@ -157,6 +160,7 @@ void Simulation::build_fluid(bool keep_resolved) {
 }
 
 void Simulation::setup() {
+  last_good_snapshot_.clear();
   dem_->setup();
   build_fluid();
   set_up_ = true;
@@ -187,7 +191,9 @@ std::vector<char> Simulation::snapshot() const {
 
 void Simulation::restore_snapshot_and_save(const std::vector<char>& snap, const std::string& why) {
   std::string where = "(not saved: no output folder set)";
-  if (!last_good_base_.empty()) {
+  if (snap.empty()) {
+    where = "(not saved: no state before it passed a check)";
+  } else if (!last_good_base_.empty()) {
     io::Checkpoint c = io::Checkpoint::deserialize(snap.data(), snap.size(), "last good state");
     io::write_checkpoint(comm_, last_good_base_, c);
     where = io::checkpoint_index_path(last_good_base_);
@@ -210,10 +216,21 @@ void Simulation::advance(std::int64_t n_steps) {
   }
   // Health checks on interval ends: chunks of whole intervals, at least one.
   const std::int64_t chunk_max = std::max<std::int64_t>(1, health_every_ / q) * q;
+  // A state that fails its check is never kept as the last good one: the state at entry may have been
+  // changed since the last check (through the particle arrays), so it is checked before its snapshot; when
+  // it fails, the run stops here with the snapshot kept from the previous call.
+  try {
+    dem_->check_health();
+  } catch (const core::InstabilityError& e) {
+    std::ostringstream why;
+    why << "the run went unstable before step " << step() << " (t = " << time()
+        << " s), in the state given to advance(): " << e.what();
+    restore_snapshot_and_save(last_good_snapshot_, why.str());
+  }
   std::int64_t done = 0;
   while (done < n_steps) {
     const std::int64_t chunk = std::min<std::int64_t>(chunk_max, n_steps - done);
-    const std::vector<char> snap = snapshot();
+    std::vector<char> snap = snapshot();
     const std::int64_t step0 = step();
     try {
       if (coupler_) {
@@ -237,6 +254,7 @@ void Simulation::advance(std::int64_t n_steps) {
           << " s): " << e.what();
       restore_snapshot_and_save(snap, why.str());
     }
+    last_good_snapshot_ = std::move(snap);
     done += chunk;
   }
 }
@@ -295,6 +313,7 @@ void Simulation::write_checkpoint(const std::string& base) const {
 }
 
 void Simulation::read_checkpoint(const std::string& base) {
+  last_good_snapshot_.clear();
   io::Checkpoint c = io::read_checkpoint(comm_, base);
   core::ByteReader sim = c.reader("sim");
   const auto version = sim.get<std::uint32_t>();

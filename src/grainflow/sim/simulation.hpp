@@ -98,7 +98,10 @@ class Simulation {
   // The state before each checked chunk is kept in memory; when a check
   // fails, that last good state is written as the checkpoint
   // `last_good_base` (if set) and core::InstabilityError is thrown with the
-  // reason and the path.
+  // reason and the path. The state it is called with is checked first
+  // (it may have been changed in between, through the particle arrays):
+  // when that check fails, the last good state is the one kept from the
+  // previous call's last chunk.
   void advance(std::int64_t n_steps);
   void set_health_every(std::int64_t n) { health_every_ = n > 0 ? n : 1; }
   void set_last_good_base(const std::string& base) { last_good_base_ = base; }
@@ -145,6 +148,9 @@ class Simulation {
   std::int64_t health_every_ = 100;
   std::int64_t n_rebalance_ = 0;
   std::string last_good_base_;
+  // The state before the last chunk that passed its check (serialized, as snapshot()); empty when the state
+  // was set otherwise since (setup, checkpoint read, particles inserted or changed).
+  std::vector<char> last_good_snapshot_;
   bool set_up_ = false;
   std::unique_ptr<io::PvdSeries> particle_series_;
   std::unique_ptr<FluidConfig> fluid_config_;
