@@ -77,7 +77,6 @@ def test_dem_infinite_velocity_stop_names_particle_and_step(tmp_path):
     assert f"particle {pid} " in msg, msg
 
 
-@pytest.mark.xfail(strict=True, reason="the health check reports 'position or velocity' for any of x, v, omega")
 @pytest.mark.parametrize("field,word", [("x", "position"), ("v", "velocity"), ("omega", "angular velocity")])
 def test_dem_fault_message_names_the_field(tmp_path, field, word):
     sim, pid = _poisoned(PILE, tmp_path, field, np.nan, 1000)

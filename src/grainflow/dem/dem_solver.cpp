@@ -392,9 +392,18 @@ void DemSolver::check_health() const {
   for (int i = 0; i < p_.n_local && msg.empty(); ++i) {
     const double s = p_.x[i].x + p_.x[i].y + p_.x[i].z + p_.v[i].x + p_.v[i].y + p_.v[i].z + p_.omega[i].x +
                      p_.omega[i].y + p_.omega[i].z;
-    if (!std::isfinite(s))
-      msg = "particle " + std::to_string(p_.id[i]) + " has a non-finite position or velocity at step " +
-            std::to_string(step_);
+    if (std::isfinite(s)) continue;
+    // The sum is one test for the common healthy case; name the first field that is not finite.
+    const auto finite = [](const core::Vec3& u) {
+      return std::isfinite(u.x) && std::isfinite(u.y) && std::isfinite(u.z);
+    };
+    const char* field = !finite(p_.x[i])       ? "position"
+                        : !finite(p_.v[i])     ? "velocity"
+                        : !finite(p_.omega[i]) ? "angular velocity"
+                                               : nullptr;  // all finite, only their sum overflowed
+    if (!field) continue;
+    msg = "particle " + std::to_string(p_.id[i]) + " has a non-finite " + field + " at step " +
+          std::to_string(step_);
   }
   const double ov = max_overlap_ratio();
   if (msg.empty() && ov > cfg_.max_overlap_fraction)
