@@ -197,8 +197,6 @@ def test_two_ranks_fault_on_one_rank_stops_both(tmp_path):
         assert (tmp_path / "out" / f"last_good.rank0000{r}.gfc").exists()
 
 
-@pytest.mark.xfail(strict=True, reason="rank 0, which prints the error, says 'detected on another rank' without "
-                                       "the particle and step that the other rank found")
 def test_two_ranks_fault_message_on_rank_0_names_the_particle(tmp_path):
     pid, msgs = _two_rank_fault(tmp_path)
     assert f"particle {pid} " in msgs[0], msgs

@@ -411,8 +411,24 @@ void DemSolver::check_health() const {
           to_str(cfg_.max_overlap_fraction) + " at step " + std::to_string(step_) +
           " (time step too large for the impact speeds, or particles generated overlapping)";
   const bool bad = !msg.empty();
-  if (comm_.size() > 1 ? comm_.any(bad) : bad)
-    throw core::InstabilityError("DEM instability: " + (bad ? msg : std::string("detected on another rank")));
+  if (comm_.size() == 1) {
+    if (bad) throw core::InstabilityError("DEM instability: " + msg);
+    return;
+  }
+  if (!comm_.any(bad)) return;
+  // Every rank reports what the lowest failing rank found (its particle, field and step), not only that some
+  // rank failed: rank 0 is the one that prints. Only on the way to a stop, so one exchange more costs nothing.
+  std::vector<std::vector<char>> send(static_cast<std::size_t>(comm_.size()));
+  if (bad)
+    for (auto& m : send) m.assign(msg.begin(), msg.end());
+  const std::vector<std::vector<char>> got = comm_.exchange(send);
+  if (bad) throw core::InstabilityError("DEM instability: " + msg);
+  for (int r = 0; r < comm_.size(); ++r)
+    if (!got[static_cast<std::size_t>(r)].empty())
+      throw core::InstabilityError("DEM instability on rank " + std::to_string(r) + ": " +
+                                   std::string(got[static_cast<std::size_t>(r)].begin(),
+                                               got[static_cast<std::size_t>(r)].end()));
+  throw core::InstabilityError("DEM instability: detected on another rank");
 }
 
 namespace {
