@@ -66,9 +66,9 @@ std::int64_t Simulation::insert(const InsertBatch& b, const std::string& key) {
     throw core::Error("Simulation::insert: arrays of different lengths");
   const auto& mats = dem_->config().materials;
   const core::Vec3 lo = decomp_->grid().lo(), hi = decomp_->grid().hi();
+  last_good_snapshot_.clear();
   // Before setup() the particles go straight into the store; after it through
   // DemSolver::change_particles (histories kept, lists rebuilt).
-  last_good_snapshot_.clear();
   dem::DemSolver::ParticleChange change;
   dem::ParticleStore& p = set_up_ ? change.added : dem_->particles();
   std::int64_t added = 0;
