@@ -392,9 +392,18 @@ void DemSolver::check_health() const {
   for (int i = 0; i < p_.n_local && msg.empty(); ++i) {
     const double s = p_.x[i].x + p_.x[i].y + p_.x[i].z + p_.v[i].x + p_.v[i].y + p_.v[i].z + p_.omega[i].x +
                      p_.omega[i].y + p_.omega[i].z;
-    if (!std::isfinite(s))
-      msg = "particle " + std::to_string(p_.id[i]) + " has a non-finite position or velocity at step " +
-            std::to_string(step_);
+    if (std::isfinite(s)) continue;
+    // The sum is one test for the common healthy case; name the first field that is not finite.
+    const auto finite = [](const core::Vec3& u) {
+      return std::isfinite(u.x) && std::isfinite(u.y) && std::isfinite(u.z);
+    };
+    const char* field = !finite(p_.x[i])       ? "position"
+                        : !finite(p_.v[i])     ? "velocity"
+                        : !finite(p_.omega[i]) ? "angular velocity"
+                                               : nullptr;  // all finite, only their sum overflowed
+    if (!field) continue;
+    msg = "particle " + std::to_string(p_.id[i]) + " has a non-finite " + field + " at step " +
+          std::to_string(step_);
   }
   const double ov = max_overlap_ratio();
   if (msg.empty() && ov > cfg_.max_overlap_fraction)
@@ -402,8 +411,24 @@ void DemSolver::check_health() const {
           to_str(cfg_.max_overlap_fraction) + " at step " + std::to_string(step_) +
           " (time step too large for the impact speeds, or particles generated overlapping)";
   const bool bad = !msg.empty();
-  if (comm_.size() > 1 ? comm_.any(bad) : bad)
-    throw core::InstabilityError("DEM instability: " + (bad ? msg : std::string("detected on another rank")));
+  if (comm_.size() == 1) {
+    if (bad) throw core::InstabilityError("DEM instability: " + msg);
+    return;
+  }
+  if (!comm_.any(bad)) return;
+  // Every rank reports what the lowest failing rank found (its particle, field and step), not only that some
+  // rank failed: rank 0 is the one that prints. Only on the way to a stop, so one exchange more costs nothing.
+  std::vector<std::vector<char>> send(static_cast<std::size_t>(comm_.size()));
+  if (bad)
+    for (auto& m : send) m.assign(msg.begin(), msg.end());
+  const std::vector<std::vector<char>> got = comm_.exchange(send);
+  if (bad) throw core::InstabilityError("DEM instability: " + msg);
+  for (int r = 0; r < comm_.size(); ++r)
+    if (!got[static_cast<std::size_t>(r)].empty())
+      throw core::InstabilityError("DEM instability on rank " + std::to_string(r) + ": " +
+                                   std::string(got[static_cast<std::size_t>(r)].begin(),
+                                               got[static_cast<std::size_t>(r)].end()));
+  throw core::InstabilityError("DEM instability: detected on another rank");
 }
 
 namespace {
