@@ -30,16 +30,21 @@ def _paths(d, pre=()):
             yield from _paths(v, pre + (i,))
 
 
-def _base(trial):
-    c = cfd_case() if trial % 2 else dem_case()
+def base_case(cfd: bool, slice_: bool) -> dict:
+    """A valid case to mangle: DEM or coupled, with a mesh gate; slice_: a periodic, stretched, B-model slice."""
+    c = cfd_case() if cfd else dem_case()
     c["walls"].append(copy.deepcopy(GATE))
-    if trial % 3 == 0:
+    if slice_:
         c["domain"]["periodic"] = [False, True, False]
         c["domain"]["stretching"] = [{"axis": "x", "kind": "tanh", "beta": 2.0}]
         c["cfd"] = {"enabled": True, "rho_f": 1000.0, "nu_f": 1e-6, "vans_model": "B",
                     "boundary": {"y_lo": {"kind": "slip"}, "z_hi": {"kind": "inlet", "velocity": [0, 0, 1.0]}}}
         c["coupling"] = {"void_fraction": "diffusion", "forces": ["drag", "buoyancy"]}
     return c
+
+
+def _base(trial):
+    return base_case(bool(trial % 2), trial % 3 == 0)
 
 
 def test_mangled_cases_never_crash():

@@ -9,7 +9,6 @@ Python or the engine, a NaN let through — fails the test with the generated ca
 
 from __future__ import annotations
 
-import copy
 import datetime as dt
 import math
 import sys
@@ -25,7 +24,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from grainflow.case import CaseError, check_case  # noqa: E402
 from fuzz_util import fuzz_settings  # noqa: E402
-from test_case_good import GATE, cfd_case, dem_case  # noqa: E402
+from test_case_fuzz import base_case  # noqa: E402
 
 # Every value TOML can hold (tomllib gives str, int, float, bool, datetimes, lists, tables), with the edges of
 # each range: 64-bit integer limits, subnormals, ±inf, NaN, empty and non-ASCII strings.
@@ -54,15 +53,7 @@ KEYS = st.one_of(st.sampled_from(["kind", "name", "lo", "hi", "enabled", "dt", "
 
 
 def _base(which: int) -> dict:
-    c = cfd_case() if which % 2 else dem_case()
-    c["walls"].append(copy.deepcopy(GATE))
-    if which >= 2:
-        c["domain"]["periodic"] = [False, True, False]
-        c["domain"]["stretching"] = [{"axis": "x", "kind": "tanh", "beta": 2.0}]
-        c["cfd"] = {"enabled": True, "rho_f": 1000.0, "nu_f": 1e-6, "vans_model": "B",
-                    "boundary": {"y_lo": {"kind": "slip"}, "z_hi": {"kind": "inlet", "velocity": [0, 0, 1.0]}}}
-        c["coupling"] = {"void_fraction": "diffusion", "forces": ["drag", "buoyancy"]}
-    return c
+    return base_case(bool(which % 2), which >= 2)
 
 
 def _paths(d, pre=()):

@@ -78,39 +78,42 @@ std::vector<double> CaseTable::numbers(const std::string& key) const {
   return out;
 }
 
-std::vector<std::int64_t> CaseTable::integers(const std::string& key) const {
-  const auto* a = std::get_if<CaseArray>(&at(key).v);
-  if (!a) wrong(key, "a list of integers");
-  std::vector<std::int64_t> out;
+namespace {
+// The elements of a list of one kind T; false if any element is of another kind.
+template <class T>
+bool list_of(const CaseValue& v, std::vector<T>& out) {
+  const auto* a = std::get_if<CaseArray>(&v.v);
+  if (!a) return false;
   for (const auto& e : *a) {
-    const auto* i = std::get_if<std::int64_t>(&e.v);
-    if (!i) wrong(key, "a list of integers");
-    out.push_back(*i);
+    const auto* x = std::get_if<T>(&e.v);
+    if (!x) return false;
+    out.push_back(*x);
   }
+  return true;
+}
+}  // namespace
+
+std::vector<std::int64_t> CaseTable::integers(const std::string& key) const {
+  std::vector<std::int64_t> out;
+  if (!list_of(at(key), out)) wrong(key, "a list of integers");
   return out;
 }
 
 std::vector<bool> CaseTable::booleans(const std::string& key) const {
+  std::vector<bool> out;
   const auto* a = std::get_if<CaseArray>(&at(key).v);
   if (!a) wrong(key, "a list of booleans");
-  std::vector<bool> out;
-  for (const auto& e : *a) {
-    const auto* b = std::get_if<bool>(&e.v);
-    if (!b) wrong(key, "a list of booleans");
-    out.push_back(*b);
+  for (const auto& e : *a) {  // std::vector<bool> has no element references: not through list_of
+    const auto* x = std::get_if<bool>(&e.v);
+    if (!x) wrong(key, "a list of booleans");
+    out.push_back(*x);
   }
   return out;
 }
 
 std::vector<std::string> CaseTable::strings(const std::string& key) const {
-  const auto* a = std::get_if<CaseArray>(&at(key).v);
-  if (!a) wrong(key, "a list of strings");
   std::vector<std::string> out;
-  for (const auto& e : *a) {
-    const auto* s = std::get_if<std::string>(&e.v);
-    if (!s) wrong(key, "a list of strings");
-    out.push_back(*s);
-  }
+  if (!list_of(at(key), out)) wrong(key, "a list of strings");
   return out;
 }
 
